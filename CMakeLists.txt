@@ -1,0 +1,68 @@
+cmake_minimum_required(VERSION 3.25)
+project(ogskel VERSION 0.1.0 LANGUAGES CXX)
+
+# ogskel: Octree-graph curve skeletons of point clouds (Cao & Xu, CENet 2015).
+# Layers, one target each: ogskel_core (geometry, no I/O), ogskel_formats and
+# ogskel_synthetic (files and generated scans), the `ogskel` CLI; the gRPC service
+# (proto/, server/) builds on the same core.
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(OGSKEL_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(OGSKEL_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(OGSKEL_BUILD_SERVICE "Build the gRPC service and client (needs gRPC, Protobuf)" ON)
+option(OGSKEL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(OGSKEL_TSAN "Build with ThreadSanitizer" OFF)
+option(OGSKEL_WERROR "Treat warnings as errors" OFF)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+
+find_program(OGSKEL_CCACHE ccache)
+if(OGSKEL_CCACHE)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${OGSKEL_CCACHE})
+endif()
+
+if(OGSKEL_SANITIZE AND OGSKEL_TSAN)
+  message(FATAL_ERROR "OGSKEL_SANITIZE and OGSKEL_TSAN cannot be combined")
+endif()
+if(OGSKEL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(OGSKEL_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=thread)
+endif()
+
+include(cmake/warnings.cmake)
+
+find_package(absl REQUIRED)
+find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+
+if(OGSKEL_BUILD_SERVICE)
+  # The service layers (next milestone) use these; finding them now keeps the
+  # set-up script and the build honest about what a full build needs.
+  find_package(Protobuf REQUIRED)
+  find_package(gRPC CONFIG REQUIRED)
+  find_package(spdlog REQUIRED)
+endif()
+
+add_subdirectory(core)
+add_subdirectory(client)
+
+if(OGSKEL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(OGSKEL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

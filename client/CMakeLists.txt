@@ -1,0 +1,5 @@
+# Everything outside the core that a user touches: file formats, synthetic
+# scans, the `ogskel` CLI (and, with the service, the gRPC client library).
+add_subdirectory(formats)
+add_subdirectory(synthetic)
+add_subdirectory(cli)

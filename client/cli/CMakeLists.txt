@@ -1,0 +1,1 @@
+# ogskel CLI: being written

@@ -1,0 +1,1 @@
+# ogskel_formats: being written

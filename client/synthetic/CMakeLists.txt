@@ -1,0 +1,1 @@
+# ogskel_synthetic: being written

@@ -1,0 +1,18 @@
+# ogskel_core: the Octree-graph skeletonizer. Standard library and Abseil's
+# status types only: no gRPC, protobuf, files or logging.
+add_library(ogskel_core
+  src/point_cloud.cpp
+  src/run_control.cpp
+  src/skeleton.cpp
+  src/octree.cpp
+  src/octree_graph.cpp
+  src/reduction.cpp
+  src/refine.cpp
+  src/skeletonize.cpp
+)
+add_library(ogskel::core ALIAS ogskel_core)
+target_include_directories(ogskel_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(ogskel_core PUBLIC absl::status absl::statusor)
+ogskel_warnings(ogskel_core)

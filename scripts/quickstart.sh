@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# ogskel developer entry point. Usage:
+#   scripts/quickstart.sh demo   set up, build, make a sample scan, skeletonize it,
+#                                write the skeleton (JSON) and a picture (PNG) to out/demo/
+#   scripts/quickstart.sh test   set up, build, run the whole test suite, then run it
+#                                again under AddressSanitizer + UndefinedBehaviorSanitizer
+#   scripts/quickstart.sh setup  only install the Debian 12 packages that are missing
+#   scripts/quickstart.sh build  set up and build build/ (Release)
+# Environment: OGSKEL_JOBS (parallel build/test jobs, default: nproc).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(build-essential cmake ninja-build ccache pkg-config zlib1g-dev
+  libabsl-dev libspdlog-dev libgtest-dev libgmock-dev
+  libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc)
+JOBS="${OGSKEL_JOBS:-$(nproc)}"
+
+log() { printf '\033[1m==> %s\033[0m\n' "$*" >&2; }
+
+setup() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if ((${#missing[@]} == 0)); then log "setup: all packages present"; return; fi
+  log "setup: installing ${missing[*]}"
+  local sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+# build DIR [cmake args...]
+build() {
+  local dir="$1"; shift
+  log "build: $dir"
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DOGSKEL_WERROR=ON "$@" >/dev/null
+  cmake --build "$dir" -j "$JOBS"
+}
+
+run_tests() {
+  local dir="$1"
+  log "test: $dir"
+  ctest --test-dir "$dir" --output-on-failure -j "$JOBS"
+}
+
+demo() {
+  setup
+  build build
+  local out=out/demo
+  mkdir -p "$out"
+  log "demo: generating a one-sided scan of a branching tree"
+  build/bin/ogskel generate tree -o "$out/tree.ply" --noise 0.01 --one-sided --seed 7
+  log "demo: skeletonizing"
+  build/bin/ogskel skeletonize "$out/tree.ply" -o "$out/tree.skeleton.json"
+  build/bin/ogskel render "$out/tree.ply" "$out/tree.skeleton.json" -o "$out/tree.png"
+  log "demo: wrote $out/tree.skeleton.json and $out/tree.png"
+}
+
+test_all() {
+  setup
+  build build
+  run_tests build
+  # The same suite under ASan + UBSan (Debug-free: -O2 keeps it quick, -g for traces).
+  build build-asan -DOGSKEL_SANITIZE=ON -DOGSKEL_BUILD_BENCH=OFF
+  ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    run_tests build-asan
+  log "test: all suites passed"
+}
+
+case "${1:-}" in
+  setup) setup ;;
+  build) setup; build build ;;
+  demo) demo ;;
+  test) test_all ;;
+  *) sed -n '2,10p' "$0" >&2; exit 2 ;;
+esac
