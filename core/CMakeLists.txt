@@ -7,6 +7,7 @@ add_library(ogskel_core
   src/octree.cpp
   src/octree_graph.cpp
   src/reduction.cpp
+  src/slab_reduction.cpp
   src/refine.cpp
   src/skeletonize.cpp
 )

@@ -1,22 +1,122 @@
-// TEMPORARY scaffold while the real implementation lands: one node at the centroid.
 #include "ogskel/core/skeletonize.h"
 
-namespace ogskel {
+#include <chrono>
+#include <cmath>
 
-absl::Status ValidateOptions(const SkeletonizeOptions&) { return absl::OkStatus(); }
+#include "absl/strings/str_cat.h"
+#include "ogskel/core/octree.h"
+#include "ogskel/core/octree_graph.h"
+#include "ogskel/core/reduction.h"
+#include "ogskel/core/slab_reduction.h"
+#include "refine.h"
+
+namespace ogskel {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double SecondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+}  // namespace
+
+absl::Status ValidateOptions(const SkeletonizeOptions& o) {
+  if (o.max_points_per_leaf > (1u << 31)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "max_points_per_leaf (K) must be 0 (automatic) or 1 .. 2^31, got ", o.max_points_per_leaf));
+  }
+  if (o.max_depth < 1 || o.max_depth > kMaxOctreeDepth) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_depth must be 1 .. ", kMaxOctreeDepth, ", got ", o.max_depth));
+  }
+  auto range = [](const char* name, double v, double lo, double hi) -> absl::Status {
+    if (!(v >= lo && v <= hi)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(name, " must be in [", lo, ", ", hi, "], got ", v));
+    }
+    return absl::OkStatus();
+  };
+  if (auto s = range("degenerate_floor", o.degenerate_floor, 0, 1); !s.ok()) return s;
+  if (auto s = range("slab_width", o.slab_width, 0.25, 100); !s.ok()) return s;
+  if (auto s = range("spur_length", o.spur_length, 0, 1e6); !s.ok()) return s;
+  if (auto s = range("min_component_fraction", o.min_component_fraction, 0, 1); !s.ok()) return s;
+  if (auto s = range("loop_collapse", o.loop_collapse, 0, 1e6); !s.ok()) return s;
+  if (o.smoothing_iterations < 0 || o.smoothing_iterations > 1000) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "smoothing_iterations must be 0 .. 1000, got ", o.smoothing_iterations));
+  }
+  return absl::OkStatus();
+}
+
+std::uint32_t DefaultMaxPointsPerLeaf(std::size_t n) {
+  // Paper Sec. 2.1: K = sqrt(N) minimises N^2/K + K N.
+  auto k = static_cast<std::uint32_t>(std::ceil(std::sqrt(double(n))));
+  return std::max<std::uint32_t>(1, k);
+}
 
 absl::StatusOr<Skeleton> skeletonize(PointCloudView cloud, const SkeletonizeOptions& options,
-                                     RunControl*) {
+                                     RunControl* control) {
+  const auto start = Clock::now();
+  if (absl::Status s = ValidateOptions(options); !s.ok()) return s;
   if (absl::Status s = ValidatePointCloud(cloud); !s.ok()) return s;
-  Skeleton sk;
-  SkeletonNode n;
-  for (std::size_t i = 0; i < cloud.size; ++i)
-    for (int a = 0; a < 3; ++a) n.position[a] += cloud.point(i)[a] / double(cloud.size);
-  n.weight = double(cloud.size);
-  sk.nodes.push_back(n);
-  if (options.compute_labels) sk.point_labels.assign(cloud.size, 0);
-  sk.stats.points = cloud.size;
-  return sk;
+  SkeletonStats stats;
+  stats.points = cloud.size;
+  stats.seconds_validate = SecondsSince(start);
+  if (control) control->Report(Phase::kValidate, 1);
+
+  auto t = Clock::now();
+  OctreeOptions octree_options;
+  octree_options.max_points_per_leaf = options.max_points_per_leaf != 0
+                                           ? options.max_points_per_leaf
+                                           : DefaultMaxPointsPerLeaf(cloud.size);
+  octree_options.max_depth = options.max_depth;
+  auto tree = BuildOctree(cloud, octree_options, control);
+  if (!tree.ok()) return tree.status();
+  stats.max_points_per_leaf = octree_options.max_points_per_leaf;
+  stats.octree_depth = tree->deepest;
+  stats.leaves = tree->leaves.size();
+  stats.seconds_octree = SecondsSince(t);
+  if (control) control->Report(Phase::kOctree, 1);
+
+  t = Clock::now();
+  GraphOptions graph_options;
+  graph_options.degenerate_floor = options.degenerate_floor;
+  auto graph = BuildOctreeGraph(*tree, cloud, graph_options, control);
+  if (!graph.ok()) return graph.status();
+  stats.graph_vertices = graph->moments.size();
+  stats.graph_edges = graph->edges.size();
+  stats.candidate_edges = graph->candidate_edges;
+  stats.seconds_graph = SecondsSince(t);
+  if (control) control->Report(Phase::kGraph, 1);
+
+  t = Clock::now();
+  const bool paper_reduction =
+      options.raw || options.reduction == SkeletonizeOptions::Reduction::kEVPairs;
+  absl::StatusOr<ReducedGraph> reduced =
+      paper_reduction ? ReduceGraph(*graph, ReductionOptions{}, control)
+                      : ReduceBySlabs(*graph, SlabOptions{options.slab_width}, control);
+  if (!reduced.ok()) return reduced.status();
+  stats.reduced_vertices = reduced->moments.size();
+  stats.reduced_edges = reduced->edges.size();
+  stats.e_merges = reduced->e_merges;
+  stats.v_merges = reduced->v_merges;
+  stats.seconds_reduce = SecondsSince(t);
+  if (control) control->Report(Phase::kReduce, 1);
+
+  t = Clock::now();
+  auto skeleton = RefineSkeleton(cloud, *tree, *reduced, options, control);
+  if (!skeleton.ok()) return skeleton.status();
+  stats.seconds_refine = SecondsSince(t);
+  if (control) control->Report(Phase::kRefine, 1);
+
+  const SkeletonTopology topo = ComputeTopology(*skeleton);
+  stats.skeleton_nodes = skeleton->nodes.size();
+  stats.skeleton_edges = skeleton->edges.size();
+  stats.components = topo.components;
+  stats.cycles = topo.cycles;
+  stats.seconds_total = SecondsSince(start);
+  skeleton->stats = stats;
+  return skeleton;
 }
 
 }  // namespace ogskel

@@ -30,6 +30,17 @@ struct SkeletonizeOptions {
   // (w^2 / 12). Valid: 0 .. 1 (0 disables the floor).
   double degenerate_floor = 0.144337567;
 
+  // How the octree graph is reduced to a 1-D skeleton.
+  //   kGeodesicSlabs (default): level sets of geodesic distance on the octree
+  //     graph (see slab_reduction.h for why this replaces the paper's step).
+  //   kEVPairs: the paper's E- and V-connections (Sec. 2.2); always used when raw.
+  enum class Reduction { kGeodesicSlabs, kEVPairs };
+  Reduction reduction = Reduction::kGeodesicSlabs;
+
+  // Slab thickness for kGeodesicSlabs, in point-weighted median leaf widths.
+  // Valid: 0.25 .. 100.
+  double slab_width = 2.0;
+
   // The paper's plain output only: no re-centring, clean-up or smoothing.
   // Radii and labels are still computed when asked for.
   bool raw = false;
@@ -54,7 +65,7 @@ struct SkeletonizeOptions {
   // below loop_collapse times the mean radius of their nodes; such tiny loops
   // are left by the reduction around a cross-section, not holes of the shape.
   // 0 disables. Ignored when raw.
-  double loop_collapse = 4.0;
+  double loop_collapse = 8.0;
 
   // Beyond the paper: Laplacian smoothing iterations of node positions along
   // the skeleton (junctions and endpoints stay). 0 disables. Ignored when raw.

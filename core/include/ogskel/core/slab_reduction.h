@@ -1,0 +1,38 @@
+// ogskel/core/slab_reduction.h: reduction of the octree graph by geodesic
+// slabs, ogskel's default in place of the paper's E/V reduction.
+//
+// Why: measured on synthetic tubes, the E/V reduction of paper Sec. 2.2 lets
+// merges run along a branch as well as across it (at an open end the axis is
+// not a primary direction, and V-pairs follow any vertex that has grown along
+// the axis), so a straight tube of 20k points reduces to two half-tubes joined
+// by five spurious cycles (see bench/RESULTS.md). Labels alone cannot tell a
+// merge across a branch from one along it. Geodesic distance on the octree
+// graph can: its level sets cut every branch across. So each connected
+// component of the graph is cut into slabs of geodesic distance from an
+// extremity, each connected piece of a slab becomes one vertex (its weighted
+// centroid, paper Eq. 3), and two pieces are joined when an octree-graph edge
+// joins them (a Reeb graph of geodesic distance, after Verroust & Lazarus
+// 2000). Branches split and loops close where the level sets do, so junctions
+// and cycles of the shape are kept.
+#pragma once
+
+#include "absl/status/statusor.h"
+#include "ogskel/core/octree_graph.h"
+#include "ogskel/core/reduction.h"
+#include "ogskel/core/run_control.h"
+
+namespace ogskel {
+
+struct SlabOptions {
+  // Slab thickness in units of the point-weighted median leaf width. Thinner
+  // slabs give more nodes but may cut a cross-section into pieces (small
+  // cycles, removed later by loop collapse). Valid: > 0.
+  double slab_width = 2.0;
+};
+
+// ReduceBySlabs: cost two Dijkstra runs per component, O(E log V).
+// Deterministic (ties by vertex id).
+absl::StatusOr<ReducedGraph> ReduceBySlabs(const OctreeGraph& graph, const SlabOptions& options,
+                                           RunControl* control);
+
+}  // namespace ogskel
