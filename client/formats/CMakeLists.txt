@@ -1,1 +1,27 @@
-# ogskel_formats: being written
+# ogskel_formats: point-cloud files (PLY, XYZ/TXT/CSV, PCD, LAS) and skeleton
+# files (JSON, PLY, OBJ, SWC). Standard library and Abseil only.
+add_library(ogskel_formats
+  src/common.cpp
+  src/lzf.cpp
+  src/ply.cpp
+  src/xyz.cpp
+  src/pcd.cpp
+  src/las.cpp
+  src/point_cloud_io.cpp
+  src/json.cpp
+  src/skeleton_json.cpp
+  src/skeleton_ply.cpp
+  src/skeleton_obj.cpp
+  src/skeleton_swc.cpp
+  src/skeleton_io.cpp
+)
+add_library(ogskel::formats ALIAS ogskel_formats)
+target_include_directories(ogskel_formats
+  PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:include>
+  PRIVATE
+    ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ogskel_formats PUBLIC
+  ogskel_core absl::status absl::statusor absl::strings absl::str_format)
+ogskel_warnings(ogskel_formats)

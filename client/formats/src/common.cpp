@@ -1,0 +1,199 @@
+#include "common.h"
+
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+
+namespace ogskel::io::internal {
+namespace {
+
+struct FileCloser {
+  void operator()(std::FILE* f) const { std::fclose(f); }
+};
+using FilePtr = std::unique_ptr<std::FILE, FileCloser>;
+
+absl::Status ErrnoStatus(int err, const std::string& path, std::string_view what) {
+  std::string msg = Cat(path, ": ", what, ": ", std::strerror(err));
+  switch (err) {
+    case ENOENT:
+    case ENOTDIR:
+      return absl::NotFoundError(msg);
+    case EACCES:
+    case EPERM:
+      return absl::PermissionDeniedError(msg);
+    default:
+      return absl::UnavailableError(msg);
+  }
+}
+
+}  // namespace
+
+absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
+  FilePtr f(std::fopen(path.c_str(), "rb"));
+  if (!f) return ErrnoStatus(errno, path, "cannot open");
+  struct stat st;
+  if (fstat(fileno(f.get()), &st) != 0) return ErrnoStatus(errno, path, "cannot stat");
+  if (S_ISDIR(st.st_mode)) return absl::InvalidArgumentError(Cat(path, ": is a directory"));
+  std::string bytes;
+  if (S_ISREG(st.st_mode)) {
+    // One read of the whole file.
+    bytes.resize(static_cast<std::size_t>(st.st_size));
+    std::size_t got = bytes.empty() ? 0 : std::fread(bytes.data(), 1, bytes.size(), f.get());
+    if (got != bytes.size()) {
+      if (std::ferror(f.get())) return ErrnoStatus(errno, path, "read error");
+      bytes.resize(got);  // the file shrank while reading
+    }
+    // The file may have grown; pick up the rest.
+  }
+  char buf[1 << 16];
+  for (;;) {
+    std::size_t got = std::fread(buf, 1, sizeof(buf), f.get());
+    bytes.append(buf, got);
+    if (got < sizeof(buf)) {
+      if (std::ferror(f.get())) return ErrnoStatus(errno, path, "read error");
+      break;
+    }
+  }
+  return bytes;
+}
+
+absl::Status WriteFileBytes(const std::string& path, std::string_view bytes) {
+  FilePtr f(std::fopen(path.c_str(), "wb"));
+  if (!f) return ErrnoStatus(errno, path, "cannot create");
+  if (!bytes.empty() && std::fwrite(bytes.data(), 1, bytes.size(), f.get()) != bytes.size()) {
+    return ErrnoStatus(errno, path, "write error");
+  }
+  std::FILE* raw = f.release();
+  if (std::fclose(raw) != 0) return ErrnoStatus(errno, path, "write error");
+  return absl::OkStatus();
+}
+
+std::string Extension(std::string_view path) {
+  std::size_t slash = path.find_last_of('/');
+  std::string_view base = slash == std::string_view::npos ? path : path.substr(slash + 1);
+  std::size_t dot = base.find_last_of('.');
+  if (dot == std::string_view::npos || dot == 0) return "";
+  std::string ext(base.substr(dot + 1));
+  for (char& c : ext) {
+    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+  }
+  return ext;
+}
+
+std::string_view NextLine(std::string_view& rest) {
+  std::size_t nl = rest.find('\n');
+  std::string_view line;
+  if (nl == std::string_view::npos) {
+    line = rest;
+    rest = {};
+  } else {
+    line = rest.substr(0, nl);
+    rest.remove_prefix(nl + 1);
+  }
+  if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  return line;
+}
+
+std::string_view StripSpace(std::string_view s) {
+  while (!s.empty() && IsSpace(s.front())) s.remove_prefix(1);
+  while (!s.empty() && IsSpace(s.back())) s.remove_suffix(1);
+  return s;
+}
+
+std::vector<std::string_view> SplitWords(std::string_view line) {
+  std::vector<std::string_view> words;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && IsSpace(line[i])) ++i;
+    std::size_t start = i;
+    while (i < line.size() && !IsSpace(line[i])) ++i;
+    if (i > start) words.push_back(line.substr(start, i - start));
+  }
+  return words;
+}
+
+bool ParseU64(std::string_view s, std::uint64_t* v) {
+  if (s.empty()) return false;
+  auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), *v);
+  return ec == std::errc() && ptr == s.data() + s.size();
+}
+
+bool ParseI64(std::string_view s, std::int64_t* v) {
+  if (s.empty()) return false;
+  auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), *v);
+  return ec == std::errc() && ptr == s.data() + s.size();
+}
+
+namespace {
+template <typename T>
+bool ParseReal(std::string_view s, T* v) {
+  if (!s.empty() && s.front() == '+') {
+    s.remove_prefix(1);
+    if (!s.empty() && s.front() == '-') return false;
+  }
+  if (s.empty()) return false;
+  auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), *v);
+  if (ptr != s.data() + s.size()) return false;
+  if (ec == std::errc()) return true;
+  if (ec == std::errc::result_out_of_range) {
+    // Keep overflow as +-inf and underflow as a signed zero, like strtod.
+    double d = std::strtod(std::string(s).c_str(), nullptr);
+    *v = static_cast<T>(d);
+    return true;
+  }
+  return false;
+}
+}  // namespace
+
+bool ParseFloat(std::string_view s, float* v) { return ParseReal(s, v); }
+bool ParseDouble(std::string_view s, double* v) { return ParseReal(s, v); }
+
+void AppendFloat(std::string* out, float v) {
+  if (std::isnan(v)) return out->append("nan"), void();
+  if (std::isinf(v)) return out->append(v > 0 ? "inf" : "-inf"), void();
+  char buf[32];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), v);
+  out->append(buf, ptr);
+}
+
+void AppendDouble(std::string* out, double v) {
+  if (std::isnan(v)) return out->append("nan"), void();
+  if (std::isinf(v)) return out->append(v > 0 ? "inf" : "-inf"), void();
+  char buf[32];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), v);
+  out->append(buf, ptr);
+}
+
+void AppendInt(std::string* out, std::int64_t v) {
+  char buf[24];
+  auto [ptr, ec] = std::to_chars(buf, buf + sizeof(buf), v);
+  out->append(buf, ptr);
+}
+
+std::string Quote(std::string_view token) {
+  std::string out = "\"";
+  std::size_t n = 0;
+  for (char c : token) {
+    if (++n > 40) {
+      out += "...";
+      break;
+    }
+    unsigned char u = static_cast<unsigned char>(c);
+    if (u < 32 || u >= 127 || c == '"' || c == '\\') {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\x%02x", u);
+      out += buf;
+    } else {
+      out += c;
+    }
+  }
+  out += "\"";
+  return out;
+}
+
+}  // namespace ogskel::io::internal

@@ -1,0 +1,128 @@
+// Point-cloud format selection, files and dispatch to the per-format code.
+#include "ogskel/formats/point_cloud_io.h"
+
+#include "common.h"
+#include "formats_internal.h"
+#include "ply.h"
+
+namespace ogskel::io {
+namespace {
+
+using internal::Extension;
+
+// Format from the extension; kAuto when unknown.
+CloudFormat FormatFromExtension(std::string_view path) {
+  std::string ext = Extension(path);
+  if (ext == "ply") return CloudFormat::kPly;
+  if (ext == "xyz" || ext == "txt" || ext == "csv" || ext == "pts" || ext == "asc") return CloudFormat::kXyz;
+  if (ext == "pcd") return CloudFormat::kPcd;
+  if (ext == "las" || ext == "laz") return CloudFormat::kLas;
+  return CloudFormat::kAuto;
+}
+
+CloudFormat FormatFromContent(std::string_view bytes) {
+  if (internal::HasPlyMagic(bytes)) return CloudFormat::kPly;
+  if (bytes.substr(0, 4) == "LASF") return CloudFormat::kLas;
+  if (internal::LooksLikePcd(bytes)) return CloudFormat::kPcd;
+  return CloudFormat::kAuto;
+}
+
+bool LooksLikeText(std::string_view bytes) {
+  std::string_view head = bytes.substr(0, 512);
+  for (char c : head) {
+    unsigned char u = static_cast<unsigned char>(c);
+    if (u < 32 && !internal::IsSpace(c)) return false;
+    if (u >= 127) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+absl::StatusOr<CloudFormat> ParseCloudFormat(std::string_view name) {
+  if (name == "auto") return CloudFormat::kAuto;
+  if (name == "ply") return CloudFormat::kPly;
+  if (name == "xyz" || name == "txt" || name == "csv") return CloudFormat::kXyz;
+  if (name == "pcd") return CloudFormat::kPcd;
+  if (name == "las") return CloudFormat::kLas;
+  return absl::InvalidArgumentError(internal::Cat("unknown point cloud format ", internal::Quote(name),
+                                                 " (expected auto, ply, xyz, txt, csv, pcd or las)"));
+}
+
+std::string_view CloudFormatName(CloudFormat format) {
+  switch (format) {
+    case CloudFormat::kAuto: return "auto";
+    case CloudFormat::kPly: return "ply";
+    case CloudFormat::kXyz: return "xyz";
+    case CloudFormat::kPcd: return "pcd";
+    case CloudFormat::kLas: return "las";
+  }
+  return "auto";
+}
+
+absl::StatusOr<PointCloud> ParsePointCloud(std::string_view bytes, CloudFormat format,
+                                           std::string_view name, CloudFileInfo* info) {
+  if (format == CloudFormat::kAuto) {
+    format = FormatFromContent(bytes);
+    if (format == CloudFormat::kAuto) format = FormatFromExtension(name);
+    if (format == CloudFormat::kAuto) {
+      if (bytes.empty()) return internal::Invalid(name, "empty file");
+      if (!LooksLikeText(bytes)) {
+        return internal::Invalid(name,
+                                 "unknown point cloud format (not PLY, LAS or PCD by content, "
+                                 "no known extension, and not text)");
+      }
+      format = CloudFormat::kXyz;
+    }
+  }
+  if (info) *info = CloudFileInfo{format, ""};
+  switch (format) {
+    case CloudFormat::kPly: return internal::ParsePly(bytes, name, info);
+    case CloudFormat::kXyz: return internal::ParseXyz(bytes, name, info);
+    case CloudFormat::kPcd: return internal::ParsePcd(bytes, name, info);
+    case CloudFormat::kLas: return internal::ParseLas(bytes, name, info);
+    case CloudFormat::kAuto: break;
+  }
+  return internal::Invalid(name, "unknown point cloud format");
+}
+
+absl::StatusOr<PointCloud> ReadPointCloud(const std::string& path, CloudFormat format,
+                                          CloudFileInfo* info) {
+  absl::StatusOr<std::string> bytes = internal::ReadFileBytes(path);
+  if (!bytes.ok()) return bytes.status();
+  return ParsePointCloud(*bytes, format, path, info);
+}
+
+absl::StatusOr<std::string> SerializePointCloud(PointCloudView cloud, CloudFormat format,
+                                                CloudEncoding encoding) {
+  if (cloud.size > 0 && cloud.xyz == nullptr) {
+    return absl::InvalidArgumentError("point cloud view has a null pointer");
+  }
+  switch (format) {
+    case CloudFormat::kPly: return internal::SerializePly(cloud, encoding);
+    case CloudFormat::kXyz: return internal::SerializeXyz(cloud, encoding);
+    case CloudFormat::kPcd: return internal::SerializePcd(cloud, encoding);
+    case CloudFormat::kLas: return internal::SerializeLas(cloud, encoding);
+    case CloudFormat::kAuto: break;
+  }
+  return absl::InvalidArgumentError("SerializePointCloud needs a concrete format, not auto");
+}
+
+absl::Status WritePointCloud(const std::string& path, PointCloudView cloud, CloudFormat format,
+                             CloudEncoding encoding) {
+  if (format == CloudFormat::kAuto) {
+    format = FormatFromExtension(path);
+    if (format == CloudFormat::kAuto) {
+      return absl::InvalidArgumentError(internal::Cat(
+          path, ": cannot tell the point cloud format from the extension (use .ply .xyz .txt .csv "
+                ".pcd or .las)"));
+    }
+  }
+  absl::StatusOr<std::string> bytes = SerializePointCloud(cloud, format, encoding);
+  if (!bytes.ok()) {
+    return absl::Status(bytes.status().code(), internal::Cat(path, ": ", bytes.status().message()));
+  }
+  return internal::WriteFileBytes(path, *bytes);
+}
+
+}  // namespace ogskel::io

@@ -1,0 +1,5 @@
+ogskel_test(formats_tests
+  SOURCES
+    ply_test.cpp
+    skeleton_test.cpp
+  LIBS ogskel_formats)
