@@ -1,6 +1,9 @@
 #include "common.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <charconv>
@@ -8,6 +11,7 @@
 #include <cstdio>
 #include <cstring>
 #include <memory>
+#include <utility>
 
 namespace ogskel::io::internal {
 namespace {
@@ -60,6 +64,58 @@ absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
     }
   }
   return bytes;
+}
+
+FileBytes& FileBytes::operator=(FileBytes&& other) noexcept {
+  if (this != &other) {
+    if (map_) munmap(const_cast<char*>(map_), map_size_);
+    map_ = std::exchange(other.map_, nullptr);
+    map_size_ = std::exchange(other.map_size_, 0);
+    data_ = std::move(other.data_);
+  }
+  return *this;
+}
+
+FileBytes::~FileBytes() {
+  if (map_) munmap(const_cast<char*>(map_), map_size_);
+}
+
+absl::StatusOr<FileBytes> FileBytes::Open(const std::string& path) {
+  FileBytes out;
+  int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd >= 0) {
+    struct stat st;
+    if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
+      std::size_t size = static_cast<std::size_t>(st.st_size);
+      void* m = mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      if (m != MAP_FAILED) {
+        close(fd);
+        out.map_ = static_cast<const char*>(m);
+        out.map_size_ = size;
+        return out;
+      }
+    }
+    close(fd);
+  }
+  // Fall back to reading (and let it produce the error for missing files).
+  absl::StatusOr<std::string> bytes = ReadFileBytes(path);
+  if (!bytes.ok()) return bytes.status();
+  out.data_ = std::move(*bytes);
+  return out;
+}
+
+void ReserveFloats(std::vector<float>* v, std::size_t n) {
+  v->reserve(n);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  constexpr std::uintptr_t kHuge = std::uintptr_t{1} << 21;
+  if (n * sizeof(float) >= 2 * kHuge && v->empty()) {
+    std::uintptr_t begin = reinterpret_cast<std::uintptr_t>(v->data());
+    std::uintptr_t end = begin + n * sizeof(float);
+    std::uintptr_t b = (begin + kHuge - 1) & ~(kHuge - 1);
+    std::uintptr_t e = end & ~(kHuge - 1);
+    if (e > b) madvise(reinterpret_cast<void*>(b), e - b, MADV_HUGEPAGE);  // a hint only
+  }
+#endif
 }
 
 absl::Status WriteFileBytes(const std::string& path, std::string_view bytes) {

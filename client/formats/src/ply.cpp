@@ -295,7 +295,9 @@ absl::Status PlyBodyReader::ReadBinaryFixed(const PlyElement& e, const std::vect
   }
   const std::size_t k = props.size();
   const std::size_t n = static_cast<std::size_t>(e.count);
-  out->resize(n * k);  // n * row_size <= file size and k <= row_size: no overflow
+  // n * row_size <= file size and k <= row_size: no overflow.
+  if constexpr (sizeof(T) == 4) ReserveFloats(out, n * k);
+  out->resize(n * k);
   std::vector<std::size_t> offset(k);
   std::vector<PlyType> type(k);
   for (std::size_t j = 0; j < k; ++j) {

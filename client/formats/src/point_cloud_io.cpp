@@ -88,9 +88,9 @@ absl::StatusOr<PointCloud> ParsePointCloud(std::string_view bytes, CloudFormat f
 
 absl::StatusOr<PointCloud> ReadPointCloud(const std::string& path, CloudFormat format,
                                           CloudFileInfo* info) {
-  absl::StatusOr<std::string> bytes = internal::ReadFileBytes(path);
-  if (!bytes.ok()) return bytes.status();
-  return ParsePointCloud(*bytes, format, path, info);
+  absl::StatusOr<internal::FileBytes> file = internal::FileBytes::Open(path);
+  if (!file.ok()) return file.status();
+  return ParsePointCloud(file->bytes(), format, path, info);
 }
 
 absl::StatusOr<std::string> SerializePointCloud(PointCloudView cloud, CloudFormat format,
