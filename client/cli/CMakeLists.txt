@@ -1,1 +1,25 @@
-# ogskel CLI: being written
+# The `ogskel` command-line tool. Everything but main.cpp lives in a static
+# library so the tests can reach the option parser, the PNG writer and the
+# rasteriser directly; the binary lands in ${CMAKE_RUNTIME_OUTPUT_DIRECTORY}.
+add_library(ogskel_cli_lib STATIC
+  args.cpp
+  common.cpp
+  png_writer.cpp
+  font.cpp
+  render.cpp
+  progress.cpp
+  cmd_skeletonize.cpp
+  cmd_render.cpp
+  cmd_info.cpp
+  cmd_generate.cpp
+)
+target_include_directories(ogskel_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ogskel_cli_lib PUBLIC ogskel_core ogskel_formats ogskel_synthetic
+                      absl::status absl::statusor absl::strings absl::str_format ZLIB::ZLIB)
+target_compile_definitions(ogskel_cli_lib PRIVATE OGSKEL_VERSION="${PROJECT_VERSION}")
+ogskel_warnings(ogskel_cli_lib)
+
+add_executable(ogskel main.cpp)
+target_link_libraries(ogskel PRIVATE ogskel_cli_lib)
+target_compile_definitions(ogskel PRIVATE OGSKEL_VERSION="${PROJECT_VERSION}")
+ogskel_warnings(ogskel)

@@ -1,0 +1,197 @@
+// ogskel skeletonize INPUT... : curve skeletons of point-cloud files.
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <optional>
+#include <set>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "commands.h"
+#include "common.h"
+#include "ogskel/core/skeletonize.h"
+#include "ogskel/formats/point_cloud_io.h"
+#include "ogskel/formats/skeleton_io.h"
+#include "progress.h"
+
+namespace ogskel::cli {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr const char* kCmd = "skeletonize";
+
+const char* ExtensionOf(io::SkeletonFormat format) {
+  switch (format) {
+    case io::SkeletonFormat::kPly: return "ply";
+    case io::SkeletonFormat::kObj: return "obj";
+    case io::SkeletonFormat::kSwc: return "swc";
+    default: return "json";
+  }
+}
+
+std::string Plural(std::uint64_t n, const char* one, const char* many) {
+  return absl::StrCat(n, " ", n == 1 ? one : many);
+}
+
+}  // namespace
+
+const char kSkeletonizeHelp[] =
+    "Usage: ogskel skeletonize INPUT... [-o OUTPUT|DIR] [options]\n"
+    "\n"
+    "Computes the Octree-graph curve skeleton of each INPUT point cloud and writes it.\n"
+    "Default output: INPUT with its extension replaced by .skeleton.json. With several\n"
+    "inputs, -o names a directory (created if missing) that receives\n"
+    "DIR/<stem>.skeleton.<ext> for each input.\n"
+    "\n"
+    "Options:\n"
+    "  -o, --output PATH        output file, or directory (several inputs need one)\n"
+    "  --format F               json, ply, obj or swc (default: from -o's extension, else json)\n"
+    "  --k N                    most points per octree leaf (K); 0 = ceil(sqrt(N)) (default 0)\n"
+    "  --raw                    the paper's plain output: no re-centring or clean-up\n"
+    "  --labels FILE            write each point's node index (one per line, -1 = none);\n"
+    "                           one input only\n"
+    "  --input-format F         auto, ply, xyz, pcd or las (default auto)\n"
+    "  -q, --quiet              no summary line per file\n"
+    "  -h, --help               show this help\n"
+    "\n"
+    "After each file a summary line goes to stderr; a progress bar is shown when stderr\n"
+    "is a terminal and the run takes more than half a second.\n";
+
+int RunSkeletonize(const std::vector<std::string>& argv) {
+  Args args;
+  int code = 0;
+  if (!ParseCommandLine(kCmd,
+                        {{"output", 'o', true},
+                         {"format", 0, true},
+                         {"k", 0, true},
+                         {"raw", 0, false},
+                         {"labels", 0, true},
+                         {"input-format", 0, true},
+                         {"quiet", 'q', false}},
+                        argv, &args, &code))
+    return code;
+  if (args.Has("help")) {
+    std::fputs(kSkeletonizeHelp, stdout);
+    return kExitOk;
+  }
+  const std::vector<std::string>& inputs = args.positionals();
+  if (inputs.empty()) return UsageError(kCmd, "missing INPUT file");
+
+  SkeletonizeOptions options;
+  auto k = args.GetUint("k", 0, 0, 1ull << 31);
+  if (!k.ok()) return UsageError(kCmd, k.status());
+  options.max_points_per_leaf = static_cast<std::uint32_t>(*k);
+  options.raw = args.Has("raw");
+  const auto labels = args.Value("labels");
+  options.compute_labels = labels.has_value();
+  if (absl::Status s = ValidateOptions(options); !s.ok()) return UsageError(kCmd, s);
+
+  std::optional<io::SkeletonFormat> format;
+  if (auto name = args.Value("format")) {
+    auto parsed = io::ParseSkeletonFormat(*name);
+    if (!parsed.ok() || *parsed == io::SkeletonFormat::kAuto)
+      return UsageError(kCmd, absl::StrCat("unknown --format '", *name,
+                                           "' (expected json, ply, obj or swc)"));
+    format = *parsed;
+  }
+  io::CloudFormat input_format = io::CloudFormat::kAuto;
+  if (auto name = args.Value("input-format")) {
+    auto parsed = io::ParseCloudFormat(*name);
+    if (!parsed.ok()) return UsageError(kCmd, parsed.status());
+    input_format = *parsed;
+  }
+
+  // Where each input goes.
+  const auto output = args.Value("output");
+  std::vector<std::string> outputs;
+  std::vector<io::SkeletonFormat> formats;
+  std::error_code ec;
+  const bool to_dir = output && (inputs.size() > 1 || fs::is_directory(*output, ec) ||
+                                 output->back() == '/');
+  if (inputs.size() > 1) {
+    if (!output) return UsageError(kCmd, "several inputs need -o DIR");
+    if (labels) return UsageError(kCmd, "--labels takes one input only");
+  }
+  if (to_dir) {
+    if (fs::exists(*output, ec) && !fs::is_directory(*output, ec))
+      return UsageError(kCmd, absl::StrCat("-o ", *output, ": not a directory (several inputs "
+                                                           "need -o DIR)"));
+    const io::SkeletonFormat f = format.value_or(io::SkeletonFormat::kJson);
+    std::set<std::string> seen;
+    for (const std::string& in : inputs) {
+      const std::string out = (fs::path(*output) / (fs::path(in).stem().string() + ".skeleton." +
+                                                    ExtensionOf(f))).string();
+      if (!seen.insert(out).second)
+        return UsageError(kCmd, absl::StrCat("two inputs would both write ", out));
+      outputs.push_back(out);
+      formats.push_back(f);
+    }
+  } else if (output) {
+    io::SkeletonFormat f;
+    if (format) {
+      f = *format;
+    } else {
+      auto from_path = io::SkeletonFormatFromPath(*output);
+      if (!from_path.ok())
+        return UsageError(kCmd, absl::StrCat("cannot tell the skeleton format of '", *output,
+                                             "' from its extension; use --format json|ply|obj|swc"));
+      f = *from_path;
+    }
+    outputs.push_back(*output);
+    formats.push_back(f);
+  } else {
+    const io::SkeletonFormat f = format.value_or(io::SkeletonFormat::kJson);
+    outputs.push_back(fs::path(inputs[0]).replace_extension(std::string(".skeleton.") + ExtensionOf(f)).string());
+    formats.push_back(f);
+  }
+  if (to_dir && !fs::is_directory(*output, ec)) {
+    fs::create_directories(*output, ec);
+    if (ec) return Failure(absl::StrCat(*output, ": cannot create directory: ", ec.message()));
+  }
+
+  const bool quiet = args.Has("quiet");
+  const bool terminal = !quiet && ProgressBar::StderrIsTerminal();
+  int status = kExitOk;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const std::string& in = inputs[i];
+    absl::StatusOr<io::PointCloud> cloud = io::ReadPointCloud(in, input_format);
+    if (!cloud.ok()) {
+      status = Failure(FileError(in, cloud.status()));
+      continue;
+    }
+    ProgressBar bar(terminal, fs::path(in).filename().string());
+    RunControl control([&bar](Phase phase, double fraction) { bar.Update(phase, fraction); });
+    const auto start = std::chrono::steady_clock::now();
+    absl::StatusOr<Skeleton> skeleton = skeletonize(cloud->view(), options, &control);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    bar.Finish();
+    if (!skeleton.ok()) {
+      status = Failure(FileError(in, skeleton.status()));
+      continue;
+    }
+    if (absl::Status s = io::WriteSkeleton(outputs[i], *skeleton, formats[i]); !s.ok()) {
+      status = Failure(FileError(outputs[i], s));
+      continue;
+    }
+    if (labels) {
+      if (absl::Status s = io::WritePointLabels(*labels, *skeleton); !s.ok()) {
+        status = Failure(FileError(*labels, s));
+        continue;
+      }
+    }
+    if (!quiet) {
+      const SkeletonTopology t = ComputeTopology(*skeleton);
+      const std::string line = absl::StrCat(
+          in, ": ", Plural(cloud->size(), "point", "points"), " -> ",
+          Plural(skeleton->nodes.size(), "node", "nodes"), ", ",
+          Plural(skeleton->edges.size(), "edge", "edges"), ", ",
+          Plural(t.cycles, "cycle", "cycles"), ", ", Plural(t.components, "component", "components"),
+          absl::StrFormat(", %.2f s", seconds), " -> ", outputs[i]);
+      std::fprintf(stderr, "%s\n", line.c_str());
+    }
+  }
+  return status;
+}
+
+}  // namespace ogskel::cli

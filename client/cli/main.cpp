@@ -1,0 +1,88 @@
+// ogskel: command-line front end of the Octree-graph curve skeletonizer.
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "commands.h"
+#include "common.h"
+
+namespace ogskel::cli {
+
+const std::vector<Command>& Commands() {
+  static const std::vector<Command> commands = {
+      {"skeletonize", "compute the curve skeleton of point-cloud files", kSkeletonizeHelp,
+       RunSkeletonize},
+      {"render", "draw a cloud (and its skeleton) as a PNG picture", kRenderHelp, RunRender},
+      {"info", "show the format, size and bounds of a point-cloud file", kInfoHelp, RunInfo},
+      {"generate", "write a synthetic scan with a known skeleton", kGenerateHelp, RunGenerate},
+  };
+  return commands;
+}
+
+namespace {
+
+void PrintUsage(std::FILE* out) {
+  std::fputs(
+      "Usage: ogskel COMMAND [ARGS...]\n"
+      "\n"
+      "Curve skeletons of point clouds with the Octree-graph method (Cao & Xu 2015).\n"
+      "\n"
+      "Commands:\n",
+      out);
+  for (const Command& c : Commands()) std::fprintf(out, "  %-12s %s\n", c.name, c.summary);
+  std::fputs(
+      "\n"
+      "Options:\n"
+      "  -h, --help     show this help ('ogskel help COMMAND' or 'ogskel COMMAND --help'\n"
+      "                 for a command)\n"
+      "  --version      show the version\n"
+      "\n"
+      "Example:\n"
+      "  ogskel generate tree -o tree.ply --one-sided --noise 0.01\n"
+      "  ogskel skeletonize tree.ply              # writes tree.skeleton.json\n"
+      "  ogskel render tree.ply tree.skeleton.json -o tree.png\n",
+      out);
+}
+
+const Command* Find(const std::string& name) {
+  for (const Command& c : Commands())
+    if (name == c.name) return &c;
+  return nullptr;
+}
+
+int Main(int argc, char** argv) {
+  if (argc < 2) {
+    PrintUsage(stderr);
+    return kExitUsage;
+  }
+  const std::string first = argv[1];
+  if (first == "-h" || first == "--help") {
+    PrintUsage(stdout);
+    return kExitOk;
+  }
+  if (first == "--version") {
+    std::printf("ogskel %s\n", OGSKEL_VERSION);
+    return kExitOk;
+  }
+  if (first == "help") {
+    if (argc == 2) {
+      PrintUsage(stdout);
+      return kExitOk;
+    }
+    const Command* c = Find(argv[2]);
+    if (c == nullptr) return UsageError("", "unknown command '" + std::string(argv[2]) + "'");
+    if (argc > 3) return UsageError("", "help takes one COMMAND");
+    std::fputs(c->help, stdout);
+    return kExitOk;
+  }
+  if (!first.empty() && first[0] == '-') return UsageError("", "unknown option '" + first + "'");
+  const Command* c = Find(first);
+  if (c == nullptr) return UsageError("", "unknown command '" + first + "'");
+  return c->run(std::vector<std::string>(argv + 2, argv + argc));
+}
+
+}  // namespace
+}  // namespace ogskel::cli
+
+int main(int argc, char** argv) { return ogskel::cli::Main(argc, argv); }
