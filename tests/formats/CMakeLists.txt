@@ -3,4 +3,5 @@ ogskel_test(formats_tests
     ply_test.cpp
     skeleton_test.cpp
     xyz_pcd_test.cpp
+    las_test.cpp
   LIBS ogskel_formats)
