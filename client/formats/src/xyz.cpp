@@ -28,8 +28,9 @@ std::string Lower(std::string_view s) {
 absl::StatusOr<PointCloud> ParseXyz(std::string_view bytes, std::string_view name,
                                     CloudFileInfo* info) {
   PointCloud cloud;
+  // One point per line; a point line has at least 6 bytes ("1 2 3\n").
   std::size_t lines = static_cast<std::size_t>(std::count(bytes.begin(), bytes.end(), '\n')) + 1;
-  cloud.xyz.reserve(3 * lines);
+  ReserveFloats(&cloud.xyz, 3 * std::min(lines, bytes.size() / 6 + 1));
   std::array<std::size_t, 3> col = {0, 1, 2};
   std::size_t last_col = 2;
   bool first_content = true;

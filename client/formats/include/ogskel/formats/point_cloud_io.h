@@ -26,6 +26,34 @@ enum class CloudFormat {
   kLas,   // ASPRS LAS 1.0-1.4, uncompressed, any point data format
 };
 
+// What each reader accepts (x, y, z only; everything else is skipped):
+//  PLY  "ply" magic; ascii / binary_little_endian / binary_big_endian; property
+//       types char uchar short ushort int uint float double and their aliases
+//       int8 uint8 int16 uint16 int32 uint32 float32 float64; x y z found by
+//       name in element "vertex", in any order among other properties (list
+//       properties allowed); other elements (faces, edges, cameras, ...) may
+//       come before or after the vertices. Binary float x y z as the whole row
+//       is copied with one memcpy.
+//  XYZ  one point per line, columns separated by spaces, tabs, commas or
+//       semicolons; '#' starts a comment; blank lines skipped; an optional
+//       header line (first content line not starting with a number; "//X Y Z"
+//       too) whose columns named x, y, z (any case) are then used, otherwise
+//       columns 1-3; extra columns ignored.
+//  PCD  v0.7 (and 0.6) header: VERSION FIELDS SIZE TYPE COUNT WIDTH HEIGHT
+//       VIEWPOINT POINTS DATA; fields x y z of TYPE F (4/8), I or U (1/2/4/8);
+//       other fields (rgb, normals, "_" padding) skipped; DATA ascii, binary
+//       (row-major) or binary_compressed (LZF, field-major; see lzf.h).
+//       WIDTH * HEIGHT must equal POINTS when both are given.
+//  LAS  "LASF"; versions 1.0-1.4 (header sizes 227 / 235 / 375 bytes), point
+//       data formats 0-10 with any record length >= the format's minimum,
+//       offset to point data honoured (VLRs skipped), 1.4's 64-bit point count
+//       used when set; X*scale+offset computed in double. LAZ (compression bit
+//       set in the point format byte) is Unimplemented.
+//  kAuto: "ply\n" -> PLY, "LASF" -> LAS, first non-comment line "VERSION ..."
+//       or "FIELDS ..." (or a "# .PCD" comment) -> PCD; otherwise the
+//       extension (.ply .xyz .txt .csv .pts .asc .pcd .las .laz); otherwise
+//       XYZ when the bytes look like text.
+
 // ParseCloudFormat maps "ply", "xyz", "txt", "csv", "pcd", "las", "auto" to a
 // format; InvalidArgument otherwise.
 absl::StatusOr<CloudFormat> ParseCloudFormat(std::string_view name);
@@ -41,12 +69,18 @@ struct CloudFileInfo {
 // (NotFound, InvalidArgument for malformed or truncated content, Unimplemented
 // for unsupported variants such as compressed LAZ). Values are converted to
 // float32; non-finite values are kept (the core rejects them with the index).
+// Regular files are memory-mapped (read-only, pre-populated) rather than
+// copied; a 1M-point binary PLY takes a few milliseconds. The file must not
+// be truncated by another process while it is being read.
 absl::StatusOr<PointCloud> ReadPointCloud(const std::string& path,
                                           CloudFormat format = CloudFormat::kAuto,
                                           CloudFileInfo* info = nullptr);
 
 // ParsePointCloud parses bytes already in memory; `name` is used in error
-// messages. Never crashes or over-reads on arbitrary bytes (fuzzed).
+// messages ("NAME: problem"). Never crashes or over-reads on arbitrary bytes
+// (fuzzed): every count and size is checked against overflow and against the
+// bytes actually present before anything is allocated, so memory stays within
+// a small multiple of the input size.
 absl::StatusOr<PointCloud> ParsePointCloud(std::string_view bytes, CloudFormat format,
                                            std::string_view name,
                                            CloudFileInfo* info = nullptr);
@@ -55,8 +89,14 @@ absl::StatusOr<PointCloud> ParsePointCloud(std::string_view bytes, CloudFormat f
 enum class CloudEncoding { kBinary, kAscii, kBinaryBigEndian, kBinaryCompressed };
 
 // WritePointCloud writes `cloud` in `format` (kAuto: from the extension).
-// PLY: binary little endian by default; PCD: binary; XYZ: ascii; LAS: 1.2
-// point format 0 with a scale fitted to the extent.
+// PLY: binary little endian by default (kAscii, kBinaryBigEndian too); PCD:
+// binary (kAscii, kBinaryCompressed too); XYZ: ascii (kBinary means the
+// default and is accepted); LAS: 1.2 point format 0, offset at the centre of
+// the bounding box, one power-of-ten scale fitted to the extent (at least
+// 1e-7), so coordinates read back within scale / 2; non-finite coordinates are
+// InvalidArgument. Ascii output uses the shortest text that reads back to the
+// same float, so ascii round trips are exact too. Other encodings:
+// InvalidArgument.
 absl::Status WritePointCloud(const std::string& path, PointCloudView cloud,
                              CloudFormat format = CloudFormat::kAuto,
                              CloudEncoding encoding = CloudEncoding::kBinary);
