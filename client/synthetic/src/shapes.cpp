@@ -274,9 +274,8 @@ Model BuildTree(double r, std::uint64_t seed) {
   grow(grow, fork_point, deg(rng.Uniform(-62, -52)), 5.5 * r, 0.62 * r, 1);
   grow(grow, top, deg(rng.Uniform(-34, -26)), 6.5 * r, 0.74 * r, 1);
   grow(grow, top, deg(rng.Uniform(24, 32)), 6.5 * r, 0.74 * r, 1);
-  // The top fork was counted by the trunk and by none of the branches; each
-  // branch with children counted its own end; the side branch point was counted
-  // above. Branch starts are not junctions of their own.
+  // Junctions: the side-branch point and the top fork (counted above) plus the
+  // end of every branch that forks again (counted in grow). Tips: twig ends.
   m.truth.endpoints = tips + 1;
   m.truth.junctions = junctions;
   return m;

@@ -51,6 +51,12 @@ struct Scan {
   GroundTruth truth;
 };
 
+// GenerateScan samples the surface area-uniformly and returns exactly
+// options.points surface points (one-sided, density-gradient and union
+// rejections are redrawn), minus those cut by holes, followed by
+// round(outliers * points) outliers. Each random decision has its own stream:
+// switching noise, rotation, holes or outliers on leaves the other samples as
+// they were (holes only remove points; rotation only rotates them).
 Scan GenerateScan(Shape shape, const ScanOptions& options);
 
 }  // namespace ogskel::synthetic
