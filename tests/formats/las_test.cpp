@@ -76,7 +76,7 @@ void ExpectPoints(const PointCloud& c, const LasSpec& s) {
   }
 }
 
-TEST(LasRead, VersionsAndPointFormatsWithScaleAndOffset) {
+TEST(formats_LasRead, VersionsAndPointFormatsWithScaleAndOffset) {
   struct Variant {
     int minor, format, record;
   };
@@ -99,7 +99,7 @@ TEST(LasRead, VersionsAndPointFormatsWithScaleAndOffset) {
   }
 }
 
-TEST(LasRead, Las14UsesThe64BitCount) {
+TEST(formats_LasRead, Las14UsesThe64BitCount) {
   LasSpec s;
   s.minor = 4;
   s.format = 6;
@@ -111,7 +111,7 @@ TEST(LasRead, Las14UsesThe64BitCount) {
   ExpectPoints(*c, s);
 }
 
-TEST(LasRoundTrip, WithinScale) {
+TEST(formats_LasRoundTrip, WithinScale) {
   for (float extent : {1.0f, 100.0f, 1e5f}) {
     PointCloud c = RandomCloud(2000, 31, extent);
     for (float& v : c.xyz) v += 5000.0f;  // off-origin, like real surveys
@@ -134,7 +134,7 @@ TEST(LasRoundTrip, WithinScale) {
   }
 }
 
-TEST(LasRoundTrip, ThroughFileAndEmptyCloud) {
+TEST(formats_LasRoundTrip, ThroughFileAndEmptyCloud) {
   PointCloud c = RandomCloud(10, 2);
   std::string path = testing::TempPath("c.las");
   ASSERT_TRUE(WritePointCloud(path, c.view()).ok());
@@ -153,7 +153,7 @@ TEST(LasRoundTrip, ThroughFileAndEmptyCloud) {
   EXPECT_EQ(SerializePointCloud(c.view(), CloudFormat::kLas, CloudEncoding::kAscii).status().code(), kInvalid);
 }
 
-TEST(LasMalformed, Variants) {
+TEST(formats_LasMalformed, Variants) {
   LasSpec s;
   s.points = SomeInts();
   const std::string good = MakeLas(s);
@@ -207,7 +207,7 @@ TEST(LasMalformed, Variants) {
 
 // ---- Format selection and robustness across all formats -------------------
 
-TEST(CloudFormats, NamesAndSelection) {
+TEST(formats_CloudFormats, NamesAndSelection) {
   for (const char* n : {"ply", "xyz", "pcd", "las", "auto"}) {
     auto f = ParseCloudFormat(n);
     ASSERT_TRUE(f.ok()) << n;
@@ -244,7 +244,7 @@ TEST(CloudFormats, NamesAndSelection) {
 // Cheap deterministic fuzzing: truncations and byte flips of valid files of
 // every format must give a value or an error naming the file, never a crash
 // (run under ASan/UBSan too).
-TEST(CloudFormats, MutatedFilesNeverCrash) {
+TEST(formats_CloudFormats, MutatedFilesNeverCrash) {
   PointCloud c = RandomCloud(40, 77);
   std::vector<std::pair<CloudFormat, std::string>> seeds;
   for (CloudEncoding e : {CloudEncoding::kBinary, CloudEncoding::kBinaryBigEndian, CloudEncoding::kAscii}) {
@@ -283,7 +283,7 @@ TEST(CloudFormats, MutatedFilesNeverCrash) {
   EXPECT_GT(successes, 0);
 }
 
-TEST(SkeletonFormats, MutatedFilesNeverCrash) {
+TEST(formats_SkeletonFormats, MutatedFilesNeverCrash) {
   Skeleton sk;
   for (int i = 0; i < 12; ++i) {
     SkeletonNode n;

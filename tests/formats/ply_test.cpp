@@ -20,7 +20,7 @@ using testing::RandomCloud;
 
 constexpr auto kInvalid = absl::StatusCode::kInvalidArgument;
 
-TEST(PlyRoundTrip, AllEncodings) {
+TEST(formats_PlyRoundTrip, AllEncodings) {
   PointCloud c = RandomCloud(1000, 7);
   for (CloudEncoding enc : {CloudEncoding::kBinary, CloudEncoding::kBinaryBigEndian, CloudEncoding::kAscii}) {
     absl::StatusOr<std::string> bytes = SerializePointCloud(c.view(), CloudFormat::kPly, enc);
@@ -34,7 +34,7 @@ TEST(PlyRoundTrip, AllEncodings) {
   }
 }
 
-TEST(PlyRoundTrip, VariantNames) {
+TEST(formats_PlyRoundTrip, VariantNames) {
   PointCloud c = RandomCloud(3, 1);
   std::vector<std::pair<CloudEncoding, std::string>> cases = {
       {CloudEncoding::kBinary, "binary_little_endian"},
@@ -49,7 +49,7 @@ TEST(PlyRoundTrip, VariantNames) {
   }
 }
 
-TEST(PlyRoundTrip, EmptyCloud) {
+TEST(formats_PlyRoundTrip, EmptyCloud) {
   PointCloud c;
   auto bytes = SerializePointCloud(c.view(), CloudFormat::kPly);
   ASSERT_TRUE(bytes.ok());
@@ -58,7 +58,7 @@ TEST(PlyRoundTrip, EmptyCloud) {
   EXPECT_EQ(back->size(), 0u);
 }
 
-TEST(PlyRoundTrip, ThroughFile) {
+TEST(formats_PlyRoundTrip, ThroughFile) {
   PointCloud c = RandomCloud(500, 3);
   std::string path = testing::TempPath("cloud.ply");
   ASSERT_TRUE(WritePointCloud(path, c.view()).ok());
@@ -69,7 +69,7 @@ TEST(PlyRoundTrip, ThroughFile) {
   EXPECT_EQ(info.variant, "binary_little_endian");
 }
 
-TEST(PlyRead, NotFoundNamesPath) {
+TEST(formats_PlyRead, NotFoundNamesPath) {
   auto r = ReadPointCloud("/nonexistent/dir/cloud.ply");
   EXPECT_EQ(r.status().code(), absl::StatusCode::kNotFound);
   EXPECT_THAT(Msg(r.status()), HasSubstr("/nonexistent/dir/cloud.ply"));
@@ -121,7 +121,7 @@ std::string MakePly(const std::string& encoding, const std::vector<Prop>& props,
 
 const std::vector<std::string> kEncodings = {"ascii", "binary_little_endian", "binary_big_endian"};
 
-TEST(PlyRead, EveryPropertyTypeAndEncoding) {
+TEST(formats_PlyRead, EveryPropertyTypeAndEncoding) {
   const std::vector<std::string> types = {"char",  "int8",   "uchar", "uint8",  "short",   "int16",
                                           "ushort", "uint16", "int",   "int32",  "uint",    "uint32",
                                           "float", "float32", "double", "float64"};
@@ -142,7 +142,7 @@ TEST(PlyRead, EveryPropertyTypeAndEncoding) {
   }
 }
 
-TEST(PlyRead, DoubleValuesConvertedToFloat) {
+TEST(formats_PlyRead, DoubleValuesConvertedToFloat) {
   for (const std::string& enc : kEncodings) {
     std::vector<std::vector<double>> rows = {{0.1, 1e-3, 123456.789}, {-2.5, 1e10, 3.14159265358979}};
     auto c = ParsePointCloud(MakePly(enc, {{"double", "x"}, {"double", "y"}, {"double", "z"}}, rows),
@@ -154,7 +154,7 @@ TEST(PlyRead, DoubleValuesConvertedToFloat) {
   }
 }
 
-TEST(PlyRead, ExtraPropertiesAnyOrder) {
+TEST(formats_PlyRead, ExtraPropertiesAnyOrder) {
   for (const std::string& enc : kEncodings) {
     std::vector<Prop> props = {{"uchar", "red"}, {"float", "z"}, {"double", "nx"},
                                {"float", "x"},   {"int", "id"},  {"float", "y"}, {"uchar", "alpha"}};
@@ -165,7 +165,7 @@ TEST(PlyRead, ExtraPropertiesAnyOrder) {
   }
 }
 
-TEST(PlyRead, ExtraElementsBeforeAndAfterIncludingFaces) {
+TEST(formats_PlyRead, ExtraElementsBeforeAndAfterIncludingFaces) {
   for (const std::string& enc : kEncodings) {
     bool big = enc == "binary_big_endian";
     std::string before =
@@ -202,7 +202,7 @@ TEST(PlyRead, ExtraElementsBeforeAndAfterIncludingFaces) {
   }
 }
 
-TEST(PlyRead, ListPropertyInsideVertex) {
+TEST(formats_PlyRead, ListPropertyInsideVertex) {
   for (const std::string& enc : {std::string("ascii"), std::string("binary_little_endian")}) {
     std::string bytes = "ply\nformat " + enc +
                         " 1.0\nelement vertex 2\nproperty float x\nproperty list uchar float "
@@ -227,7 +227,7 @@ TEST(PlyRead, ListPropertyInsideVertex) {
   }
 }
 
-TEST(PlyRead, CrLfHeaderAndStrideFastPathOff) {
+TEST(formats_PlyRead, CrLfHeaderAndStrideFastPathOff) {
   std::string bytes =
       "ply\r\nformat binary_little_endian 1.0\r\nelement vertex 2\r\nproperty float x\r\nproperty "
       "float y\r\nproperty float z\r\nproperty float w\r\nend_header\r\n";
@@ -239,7 +239,7 @@ TEST(PlyRead, CrLfHeaderAndStrideFastPathOff) {
 
 std::string Header(const std::string& body) { return "ply\nformat binary_little_endian 1.0\n" + body; }
 
-TEST(PlyMalformed, TruncatedBinaryNamesFileAndSizes) {
+TEST(formats_PlyMalformed, TruncatedBinaryNamesFileAndSizes) {
   PointCloud c = RandomCloud(1000, 2);
   std::string bytes = *SerializePointCloud(c.view(), CloudFormat::kPly);
   bytes.resize(bytes.size() - 12);
@@ -250,7 +250,7 @@ TEST(PlyMalformed, TruncatedBinaryNamesFileAndSizes) {
                         "bytes, file has 11988 bytes after the header"));
 }
 
-TEST(PlyMalformed, Variants) {
+TEST(formats_PlyMalformed, Variants) {
   struct Case {
     std::string bytes;
     absl::StatusCode code;
@@ -302,7 +302,7 @@ TEST(PlyMalformed, Variants) {
   }
 }
 
-TEST(PlyMalformed, EveryPrefixOfAValidFileFailsCleanly) {
+TEST(formats_PlyMalformed, EveryPrefixOfAValidFileFailsCleanly) {
   for (const std::string& enc : kEncodings) {
     std::string bytes = MakePly(enc, {{"float", "x"}, {"double", "y"}, {"short", "z"}},
                                 {{1, 2, 3}, {4, 5, 6}}, "element face 1\nproperty list uchar int vi\n",
@@ -317,7 +317,7 @@ TEST(PlyMalformed, EveryPrefixOfAValidFileFailsCleanly) {
   }
 }
 
-TEST(PlyMalformed, WriterRejectsCompressed) {
+TEST(formats_PlyMalformed, WriterRejectsCompressed) {
   PointCloud c = RandomCloud(2);
   EXPECT_FALSE(SerializePointCloud(c.view(), CloudFormat::kPly, CloudEncoding::kBinaryCompressed).ok());
 }
@@ -334,7 +334,7 @@ std::vector<std::filesystem::path> SharedPlys() {
   return out;
 }
 
-TEST(PlySharedData, EveryFileParsesWithItsHeaderCount) {
+TEST(formats_PlySharedData, EveryFileParsesWithItsHeaderCount) {
   auto files = SharedPlys();
   if (files.empty()) GTEST_SKIP() << "no shared data at " << OGSKEL_SHARED_DATA;
   for (const auto& path : files) {
@@ -353,7 +353,7 @@ TEST(PlySharedData, EveryFileParsesWithItsHeaderCount) {
   }
 }
 
-TEST(PlySharedData, ParseSpeedOfOneMillionPoints) {
+TEST(formats_PlySharedData, ParseSpeedOfOneMillionPoints) {
   std::string path = std::string(OGSKEL_SHARED_DATA) + "/stanford_dragon_vrip_sampled_1M.ply";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
   // Informational only: prints the time, asserts nothing about it.

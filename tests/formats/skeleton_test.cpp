@@ -92,7 +92,7 @@ void ExpectSameStats(const SkeletonStats& a, const SkeletonStats& b) {
   EXPECT_EQ(a.seconds_total, b.seconds_total);
 }
 
-TEST(SkeletonJson, RoundTripIsExact) {
+TEST(formats_SkeletonJson, RoundTripIsExact) {
   Skeleton sk = MakeSkeleton();
   auto text = SerializeSkeleton(sk, SkeletonFormat::kJson);
   ASSERT_TRUE(text.ok()) << text.status();
@@ -102,7 +102,7 @@ TEST(SkeletonJson, RoundTripIsExact) {
   ExpectSameStats(sk.stats, back->stats);
 }
 
-TEST(SkeletonJson, SchemaKeysPresent) {
+TEST(formats_SkeletonJson, SchemaKeysPresent) {
   Skeleton sk = MakeSkeleton();
   std::string text = *SerializeSkeleton(sk, SkeletonFormat::kJson);
   for (const char* key :
@@ -119,7 +119,7 @@ TEST(SkeletonJson, SchemaKeysPresent) {
   }
 }
 
-TEST(SkeletonJson, EmptySkeletonAndNonFinite) {
+TEST(formats_SkeletonJson, EmptySkeletonAndNonFinite) {
   Skeleton empty;
   auto text = SerializeSkeleton(empty, SkeletonFormat::kJson);
   ASSERT_TRUE(text.ok());
@@ -137,7 +137,7 @@ TEST(SkeletonJson, EmptySkeletonAndNonFinite) {
   EXPECT_TRUE(std::isnan(back->nodes[0].radius));
 }
 
-TEST(SkeletonJson, Malformed) {
+TEST(formats_SkeletonJson, Malformed) {
   const std::string good = *SerializeSkeleton(MakeSkeleton(), SkeletonFormat::kJson);
   struct Case {
     std::string text;
@@ -183,7 +183,7 @@ TEST(SkeletonJson, Malformed) {
   }
 }
 
-TEST(SkeletonJson, EscapesAndUnicodeInIgnoredKeys) {
+TEST(formats_SkeletonJson, EscapesAndUnicodeInIgnoredKeys) {
   std::string text =
       "{\"format\": \"ogskel-skeleton\", \"version\": 1, \"note\": \"a\\u00e9\\ud83d\\ude00\\n\\\"\", "
       "\"nodes\": [{\"position\": [1e2, -0.5E-1, 0]}], \"edges\": []}";
@@ -193,7 +193,7 @@ TEST(SkeletonJson, EscapesAndUnicodeInIgnoredKeys) {
   EXPECT_FALSE(ParseSkeleton("{\"a\": \"\\ud83d\"}", SkeletonFormat::kJson, "x").ok());
 }
 
-TEST(SkeletonPly, RoundTrip) {
+TEST(formats_SkeletonPly, RoundTrip) {
   Skeleton sk = MakeSkeleton();
   auto text = SerializeSkeleton(sk, SkeletonFormat::kPly);
   ASSERT_TRUE(text.ok());
@@ -203,7 +203,7 @@ TEST(SkeletonPly, RoundTrip) {
   ExpectSameGraph(sk, *back, true, true);
 }
 
-TEST(SkeletonPly, BinaryEdgesFirstAndMalformed) {
+TEST(formats_SkeletonPly, BinaryEdgesFirstAndMalformed) {
   std::string bytes =
       "ply\nformat binary_little_endian 1.0\nelement edge 1\nproperty uint vertex1\nproperty uint "
       "vertex2\nelement vertex 2\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
@@ -224,7 +224,7 @@ TEST(SkeletonPly, BinaryEdgesFirstAndMalformed) {
                "bad.ply: edge data truncated");
 }
 
-TEST(SkeletonObj, RoundTrip) {
+TEST(formats_SkeletonObj, RoundTrip) {
   Skeleton sk = MakeSkeleton();
   auto text = SerializeSkeleton(sk, SkeletonFormat::kObj);
   ASSERT_TRUE(text.ok());
@@ -235,7 +235,7 @@ TEST(SkeletonObj, RoundTrip) {
   ExpectSameGraph(sk, *back, false, false);
 }
 
-TEST(SkeletonObj, PolylinesRelativeIndicesAndErrors) {
+TEST(formats_SkeletonObj, PolylinesRelativeIndicesAndErrors) {
   auto r = ParseSkeleton("o thing\nv 0 0 0\nv 1 0 0\nv 2 0 0 1.0\nvn 0 0 1\nl 1/1 2 -1\nf 1 2 3\n",
                          SkeletonFormat::kObj, "p.obj");
   ASSERT_TRUE(r.ok()) << r.status();
@@ -248,7 +248,7 @@ TEST(SkeletonObj, PolylinesRelativeIndicesAndErrors) {
                "bad.obj: line 2: bad vertex index");
 }
 
-TEST(SkeletonSwc, RoundTripRestoresCycleEdgesFromComments) {
+TEST(formats_SkeletonSwc, RoundTripRestoresCycleEdgesFromComments) {
   Skeleton sk = MakeSkeleton();
   auto text = SerializeSkeleton(sk, SkeletonFormat::kSwc);
   ASSERT_TRUE(text.ok());
@@ -280,7 +280,7 @@ TEST(SkeletonSwc, RoundTripRestoresCycleEdgesFromComments) {
   EXPECT_EQ(forest->edges.size(), 6u);
 }
 
-TEST(SkeletonSwc, ForeignIdsAndErrors) {
+TEST(formats_SkeletonSwc, ForeignIdsAndErrors) {
   auto r = ParseSkeleton("# neuron\n10 1 0 0 0 1 -1\n20 3 1 0 0 0.5 10\n30 3 2 0 0 0.5 20\n",
                          SkeletonFormat::kSwc, "n.swc");
   ASSERT_TRUE(r.ok()) << r.status();
@@ -299,7 +299,7 @@ TEST(SkeletonSwc, ForeignIdsAndErrors) {
                kInvalid, "bad.swc: cycle-edge 1 9");
 }
 
-TEST(SkeletonIo, FilesFormatsAndLabels) {
+TEST(formats_SkeletonIo, FilesFormatsAndLabels) {
   Skeleton sk = MakeSkeleton();
   for (const char* ext : {"json", "ply", "obj", "swc"}) {
     std::string path = testing::TempPath(std::string("s.") + ext);
@@ -324,7 +324,7 @@ TEST(SkeletonIo, FilesFormatsAndLabels) {
   EXPECT_EQ(ss.str(), "0\n3\n-1\n7\n");
 }
 
-TEST(SkeletonIo, SerializeNormalizesOrRejectsEdges) {
+TEST(formats_SkeletonIo, SerializeNormalizesOrRejectsEdges) {
   Skeleton sk;
   sk.nodes.resize(3);
   sk.edges = {{2, 1}, {1, 0}, {0, 1}};

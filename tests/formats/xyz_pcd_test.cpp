@@ -20,7 +20,7 @@ constexpr auto kUnimplemented = absl::StatusCode::kUnimplemented;
 
 // ---- XYZ -------------------------------------------------------------------
 
-TEST(XyzRoundTrip, ShortestTextIsExact) {
+TEST(formats_XyzRoundTrip, ShortestTextIsExact) {
   PointCloud c = RandomCloud(2000, 11, 1000.0f);
   auto text = SerializePointCloud(c.view(), CloudFormat::kXyz);
   ASSERT_TRUE(text.ok());
@@ -32,7 +32,7 @@ TEST(XyzRoundTrip, ShortestTextIsExact) {
   EXPECT_FALSE(SerializePointCloud(c.view(), CloudFormat::kXyz, CloudEncoding::kBinaryCompressed).ok());
 }
 
-TEST(XyzRead, Variants) {
+TEST(formats_XyzRead, Variants) {
   const std::vector<float> want = {1, 2, 3, -4.5f, 5e-3f, 6e3f};
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"spaces", "1 2 3\n-4.5 0.005 6000\n"},
@@ -53,7 +53,7 @@ TEST(XyzRead, Variants) {
   }
 }
 
-TEST(XyzRead, EmptyAndCommentOnlyFilesGiveNoPoints) {
+TEST(formats_XyzRead, EmptyAndCommentOnlyFilesGiveNoPoints) {
   for (const char* text : {"", "\n\n", "# nothing\n", "x y z\n"}) {
     auto c = ParsePointCloud(text, CloudFormat::kXyz, "e.xyz");
     ASSERT_TRUE(c.ok()) << c.status();
@@ -61,7 +61,7 @@ TEST(XyzRead, EmptyAndCommentOnlyFilesGiveNoPoints) {
   }
 }
 
-TEST(XyzMalformed, Variants) {
+TEST(formats_XyzMalformed, Variants) {
   EXPECT_ERROR(ParsePointCloud("1 2 3\n4 5\n", CloudFormat::kXyz, "bad.xyz"), kInvalid,
                "bad.xyz: line 2: expected at least 3 columns (x y z), found 2");
   EXPECT_ERROR(ParsePointCloud("1 2 3\n4 five 6\n", CloudFormat::kXyz, "bad.xyz"), kInvalid,
@@ -72,7 +72,7 @@ TEST(XyzMalformed, Variants) {
   EXPECT_ERROR(ParsePointCloud("1 2 +-3\n", CloudFormat::kXyz, "bad.xyz"), kInvalid, "bad.xyz: line 1: z");
 }
 
-TEST(XyzRead, OverflowBecomesInfinityLikeStrtod) {
+TEST(formats_XyzRead, OverflowBecomesInfinityLikeStrtod) {
   auto c = ParsePointCloud("1e39 -1e39 1e-50\n", CloudFormat::kXyz, "o.xyz");
   ASSERT_TRUE(c.ok()) << c.status();
   EXPECT_TRUE(std::isinf(c->xyz[0]));
@@ -82,7 +82,7 @@ TEST(XyzRead, OverflowBecomesInfinityLikeStrtod) {
 
 // ---- LZF -------------------------------------------------------------------
 
-TEST(Lzf, RoundTripOfVariousInputs) {
+TEST(formats_Lzf, RoundTripOfVariousInputs) {
   std::mt19937 rng(5);
   std::vector<std::string> inputs = {"", "a", "ab", "abc", "aaaa", std::string(10000, 'z'),
                                      "abcabcabcabcabcabcabcabcabcabc"};
@@ -104,7 +104,7 @@ TEST(Lzf, RoundTripOfVariousInputs) {
   EXPECT_LT(LzfCompress(std::string(10000, 'z')).size(), 200u);
 }
 
-TEST(Lzf, HandMadeStreamWithLiteralsAndBackReferences) {
+TEST(formats_Lzf, HandMadeStreamWithLiteralsAndBackReferences) {
   // Literal "abc" (ctrl 2), then a short back reference: len code 1 -> 3
   // bytes, offset 3 ("abc" again), then a long back reference: code 7 + 3 ->
   // 12 bytes, offset 1 (run of 'c'), then literal "Z".
@@ -115,7 +115,7 @@ TEST(Lzf, HandMadeStreamWithLiteralsAndBackReferences) {
   EXPECT_EQ(*out, "abcabc" + std::string(12, 'c') + "Z");
 }
 
-TEST(Lzf, MalformedStreams) {
+TEST(formats_Lzf, MalformedStreams) {
   EXPECT_THAT(Msg(LzfDecompress(std::string("\x05" "ab", 3), 6).status()), HasSubstr("truncated"));
   EXPECT_THAT(Msg(LzfDecompress(std::string("\x00" "a\x20\x05", 4), 4).status()),
               HasSubstr("before the start"));
@@ -127,7 +127,7 @@ TEST(Lzf, MalformedStreams) {
 
 // ---- PCD -------------------------------------------------------------------
 
-TEST(PcdRoundTrip, AllEncodings) {
+TEST(formats_PcdRoundTrip, AllEncodings) {
   PointCloud c = RandomCloud(3000, 21);
   for (CloudEncoding enc : {CloudEncoding::kAscii, CloudEncoding::kBinary, CloudEncoding::kBinaryCompressed}) {
     auto bytes = SerializePointCloud(c.view(), CloudFormat::kPcd, enc);
@@ -141,7 +141,7 @@ TEST(PcdRoundTrip, AllEncodings) {
   EXPECT_FALSE(SerializePointCloud(c.view(), CloudFormat::kPcd, CloudEncoding::kBinaryBigEndian).ok());
 }
 
-TEST(PcdRoundTrip, ThroughFileAndContentSniffing) {
+TEST(formats_PcdRoundTrip, ThroughFileAndContentSniffing) {
   PointCloud c = RandomCloud(100, 4);
   std::string path = testing::TempPath("cloud.pcd");
   ASSERT_TRUE(WritePointCloud(path, c.view(), CloudFormat::kAuto, CloudEncoding::kBinaryCompressed).ok());
@@ -164,7 +164,7 @@ std::string PclHeader(const std::string& fields, const std::string& size, const 
          "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) + "\nDATA " + data + "\n";
 }
 
-TEST(PcdRead, AsciiWithRgbAndNormals) {
+TEST(formats_PcdRead, AsciiWithRgbAndNormals) {
   std::string text = PclHeader("x y z rgb normal_x normal_y normal_z curvature", "4 4 4 4 4 4 4 4",
                                "F F F F F F F F", "1 1 1 1 1 1 1 1", 2, "ascii") +
                      "1 2 3 4.808e+06 0 0 1 0.1\n4 5 6 nan 0 1 0 0.2\n";
@@ -173,7 +173,7 @@ TEST(PcdRead, AsciiWithRgbAndNormals) {
   EXPECT_EQ(c->xyz, (std::vector<float>{1, 2, 3, 4, 5, 6}));
 }
 
-TEST(PcdRead, BinaryWithPaddingCountsAndMixedTypes) {
+TEST(formats_PcdRead, BinaryWithPaddingCountsAndMixedTypes) {
   // rgb (U4) first, x as F8, a 3-float "_" padding field, y as I2, z as F4.
   std::string bytes = PclHeader("rgb x _ y z", "4 8 4 2 4", "U F F I F", "1 1 3 1 1", 2, "binary");
   for (int i = 0; i < 2; ++i) {
@@ -188,7 +188,7 @@ TEST(PcdRead, BinaryWithPaddingCountsAndMixedTypes) {
   EXPECT_EQ(c->xyz, (std::vector<float>{1.25f, -2, 3.5f, 2.25f, -3, 4.5f}));
 }
 
-TEST(PcdRead, BinaryCompressedFieldMajorWithExtraFields) {
+TEST(formats_PcdRead, BinaryCompressedFieldMajorWithExtraFields) {
   // x y z rgb; field-major payload; hand-compressed as literal runs only.
   const int n = 3;
   std::string planar;
@@ -219,7 +219,7 @@ TEST(PcdRead, BinaryCompressedFieldMajorWithExtraFields) {
   EXPECT_EQ(c->xyz, (std::vector<float>{1, 4, 7, 2, 5, 8, 3, 6, 9}));
 }
 
-TEST(PcdMalformed, Variants) {
+TEST(formats_PcdMalformed, Variants) {
   const std::string ok_header = PclHeader("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary");
   std::string truncated = ok_header + std::string(20, '\0');
   std::string compressed_hdr = PclHeader("x y z", "4 4 4", "F F F", "1 1 1", 2, "binary_compressed");
@@ -284,7 +284,7 @@ TEST(PcdMalformed, Variants) {
   }
 }
 
-TEST(PcdMalformed, CompressedSizeThatNoStreamCouldReach) {
+TEST(formats_PcdMalformed, CompressedSizeThatNoStreamCouldReach) {
   // 1 compressed byte cannot expand to 1.2 GB: refused before allocating.
   std::string bytes = PclHeader("x y z", "4 4 4", "F F F", "1 1 1", 100000000, "binary_compressed");
   Put<std::uint32_t>(&bytes, 1);
