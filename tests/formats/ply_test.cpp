@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "gmock/gmock.h"
@@ -151,6 +152,18 @@ TEST(formats_PlyRead, DoubleValuesConvertedToFloat) {
     for (std::size_t i = 0; i < 2; ++i) {
       for (std::size_t a = 0; a < 3; ++a) EXPECT_EQ(c->xyz[3 * i + a], static_cast<float>(rows[i][a]));
     }
+  }
+}
+
+TEST(formats_PlyRead, DoublesBeyondFloatRangeBecomeInfinity) {
+  for (const std::string& enc : kEncodings) {
+    auto c = ParsePointCloud(MakePly(enc, {{"double", "x"}, {"double", "y"}, {"double", "z"}},
+                                     {{1e300, -1e300, 1e-300}}),
+                             CloudFormat::kPly, "big.ply");
+    ASSERT_TRUE(c.ok()) << c.status();
+    EXPECT_EQ(c->xyz[0], std::numeric_limits<float>::infinity()) << enc;
+    EXPECT_EQ(c->xyz[1], -std::numeric_limits<float>::infinity()) << enc;
+    EXPECT_EQ(c->xyz[2], 0.0f) << enc;
   }
 }
 

@@ -199,7 +199,11 @@ bool ParseReal(std::string_view s, T* v) {
   if (ec == std::errc::result_out_of_range) {
     // Keep overflow as +-inf and underflow as a signed zero, like strtod.
     double d = std::strtod(std::string(s).c_str(), nullptr);
-    *v = static_cast<T>(d);
+    if constexpr (sizeof(T) == 4) {
+      *v = NarrowToFloat(d);
+    } else {
+      *v = d;
+    }
     return true;
   }
   return false;

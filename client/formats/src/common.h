@@ -48,6 +48,15 @@ inline bool AddU64(std::uint64_t a, std::uint64_t b, std::uint64_t* out) {
   return !__builtin_add_overflow(a, b, out);
 }
 
+// double -> float without undefined behaviour: out-of-range values become
+// +-inf (as IEEE rounding would give), NaN stays NaN.
+inline float NarrowToFloat(double d) {
+  constexpr double kMax = 3.4028234663852886e38;  // FLT_MAX
+  if (d > kMax) return __builtin_inff();
+  if (d < -kMax) return -__builtin_inff();
+  return static_cast<float>(d);
+}
+
 // Whole-file I/O. NotFound (with the path) when the file does not exist.
 absl::StatusOr<std::string> ReadFileBytes(const std::string& path);
 

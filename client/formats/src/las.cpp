@@ -96,7 +96,7 @@ absl::StatusOr<PointCloud> ParseLas(std::string_view bytes, std::string_view nam
   float* dst = cloud.xyz.data();
   for (std::size_t i = 0; i < n; ++i, p += record, dst += 3) {
     for (int a = 0; a < 3; ++a) {
-      dst[a] = static_cast<float>(LoadLE<std::int32_t>(p + 4 * a) * scale[a] + offset[a]);
+      dst[a] = NarrowToFloat(LoadLE<std::int32_t>(p + 4 * a) * scale[a] + offset[a]);
     }
   }
   return cloud;
@@ -155,6 +155,7 @@ absl::StatusOr<std::string> SerializeLas(PointCloudView cloud, CloudEncoding enc
     const float* q = cloud.point(i);
     for (int a = 0; a < 3; ++a) {
       double x = std::nearbyint((static_cast<double>(q[a]) - offset[a]) / scale);
+      x = std::clamp(x, -2147483647.0, 2147483647.0);
       Store<std::int32_t>(p + 4 * a, static_cast<std::int32_t>(x), false);
     }
     p[14] = 0x09;  // return 1 of 1

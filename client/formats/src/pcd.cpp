@@ -25,7 +25,7 @@ enum class Data { kAscii, kBinary, kCompressed };
 
 inline float LoadField(const char* p, const Field& f) {
   switch (f.type) {
-    case 'F': return f.size == 4 ? LoadLE<float>(p) : static_cast<float>(LoadLE<double>(p));
+    case 'F': return f.size == 4 ? LoadLE<float>(p) : NarrowToFloat(LoadLE<double>(p));
     case 'I':
       switch (f.size) {
         case 1: return static_cast<float>(static_cast<std::int8_t>(*p));

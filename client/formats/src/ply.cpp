@@ -51,7 +51,12 @@ inline T LoadAs(const char* p, PlyType type, bool big) {
     case PlyType::kInt32: return static_cast<T>(Load<std::int32_t>(p, big));
     case PlyType::kUint32: return static_cast<T>(Load<std::uint32_t>(p, big));
     case PlyType::kFloat32: return static_cast<T>(Load<float>(p, big));
-    case PlyType::kFloat64: return static_cast<T>(Load<double>(p, big));
+    case PlyType::kFloat64:
+      if constexpr (sizeof(T) == 4) {
+        return NarrowToFloat(Load<double>(p, big));
+      } else {
+        return Load<double>(p, big);
+      }
   }
   return T{};
 }
@@ -393,7 +398,7 @@ absl::Status PlyBodyReader::ReadAscii(const PlyElement& e, const std::vector<int
         } else {
           double d;
           ok = ParseDouble(tok, &d);
-          v = static_cast<T>(d);
+          v = NarrowToFloat(d);
         }
       } else {
         ok = ParseDouble(tok, &v);
