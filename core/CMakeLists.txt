@@ -8,7 +8,9 @@ add_library(ogskel_core
   src/octree_graph.cpp
   src/reduction.cpp
   src/slab_reduction.cpp
+  src/outlier_filter.cpp
   src/refine.cpp
+  src/geometry.cpp
   src/skeletonize.cpp
 )
 add_library(ogskel::core ALIAS ogskel_core)

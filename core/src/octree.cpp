@@ -203,6 +203,7 @@ absl::StatusOr<Octree> BuildOctree(PointCloudView cloud, const OctreeOptions& op
     tree.deepest = std::max(tree.deepest, cell.depth);
     tree.leaves.push_back(leaf);
   }
+  tree.sorted_codes = std::move(keys);
   return tree;
 }
 

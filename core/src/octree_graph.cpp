@@ -81,6 +81,60 @@ std::vector<FaceAdjacency> FaceAdjacentLeaves(const Octree& tree) {
   return out;
 }
 
+std::vector<FaceAdjacency> DiagonalAdjacentLeaves(const Octree& tree) {
+  std::vector<FaceAdjacency> out;
+  for (std::uint32_t i = 0; i < tree.leaves.size(); ++i) {
+    const OctreeLeaf& leaf = tree.leaves[i];
+    const std::int64_t span = leaf.span();
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const int nonzero = (dx != 0) + (dy != 0) + (dz != 0);
+          if (nonzero < 2) continue;  // itself or a face neighbour
+          const int d[3] = {dx, dy, dz};
+          std::array<std::int64_t, 3> probe;
+          for (int a = 0; a < 3; ++a) {
+            probe[a] = leaf.corner[a] + (d[a] > 0 ? span : d[a] < 0 ? -1 : 0);
+          }
+          const std::int64_t j = tree.FindLeaf(probe);
+          if (j < 0) continue;
+          const OctreeLeaf& other = tree.leaves[j];
+          if (other.depth > leaf.depth) continue;
+          // A larger leaf found diagonally may still share a face with this
+          // one (the probe left through a face of it); skip those.
+          bool shares_face = false;
+          for (int a = 0; a < 3 && !shares_face; ++a) {
+            int touching = 0, overlapping = 0;
+            for (int b = 0; b < 3; ++b) {
+              const std::int64_t lo1 = leaf.corner[b], hi1 = lo1 + span;
+              const std::int64_t lo2 = other.corner[b], hi2 = lo2 + other.span();
+              if (b == a) touching = (hi1 == lo2 || hi2 == lo1);
+              else overlapping += (lo1 < hi2 && lo2 < hi1);
+            }
+            shares_face = touching && overlapping == 2;
+          }
+          if (shares_face) continue;
+          if (other.depth == leaf.depth) {
+            const int first = dx != 0 ? dx : dy != 0 ? dy : dz;  // once per equal pair
+            if (first < 0) continue;
+          }
+          out.push_back({i, static_cast<std::uint32_t>(j), 0});
+        }
+      }
+    }
+  }
+  // A larger leaf can be reached through several diagonal probes.
+  std::sort(out.begin(), out.end(), [](const FaceAdjacency& a, const FaceAdjacency& b) {
+    return a.from != b.from ? a.from < b.from : a.to < b.to;
+  });
+  out.erase(std::unique(out.begin(), out.end(),
+                        [](const FaceAdjacency& a, const FaceAdjacency& b) {
+                          return a.from == b.from && a.to == b.to;
+                        }),
+            out.end());
+  return out;
+}
+
 absl::StatusOr<std::vector<CellMoments>> ComputeLeafMoments(const Octree& tree,
                                                             PointCloudView cloud,
                                                             RunControl* control) {
@@ -143,6 +197,14 @@ absl::StatusOr<OctreeGraph> BuildOctreeGraph(const Octree& tree, PointCloudView 
     const double f1 = options.degenerate_floor * graph.cell_width[e.from];
     const double f2 = options.degenerate_floor * graph.cell_width[e.to];
     if (ConnectionCriterion(t, f1 * f1, f2 * f2)) graph.edges.push_back(e);
+  }
+  if (options.diagonal_edges) {
+    for (const FaceAdjacency& e : DiagonalAdjacentLeaves(tree)) {
+      const ConnectionTerms t = ComputeConnectionTerms(graph.moments[e.from], graph.moments[e.to], 0);
+      const double f1 = options.degenerate_floor * graph.cell_width[e.from];
+      const double f2 = options.degenerate_floor * graph.cell_width[e.to];
+      if (ConnectionCriterion(t, f1 * f1, f2 * f2)) graph.diagonal_edges.push_back(e);
+    }
   }
   return graph;
 }

@@ -48,6 +48,7 @@ class Reducer {
         alive_(graph.moments.size(), 1),
         vqueue_(graph.moments.size()),
         equeue_(graph.moments.size()) {
+
     for (const FaceAdjacency& e : graph.edges) {
       adj_[e.from].push_back({e.to, e.label});
       adj_[e.to].push_back({e.from, static_cast<std::uint8_t>(OppositeLabel(e.label))});
@@ -185,7 +186,6 @@ class Reducer {
         if (!MergeKeepsDimension(u, w)) continue;
         Merge(u, w);
         ++v_merges_;
-        vqueue_.Push(std::min(c, Find(c)));
         return true;
       }
     }
@@ -224,6 +224,7 @@ class Reducer {
     ForMergedEdges(u, w, [&](std::uint32_t v, std::uint8_t label) { merged.push_back({v, label}); });
     moments_[keep] = CellMoments::Merge(moments_[keep], moments_[gone]);
     parent_[gone] = keep;
+
     alive_[gone] = 0;
     adj_[gone].clear();
     adj_[gone].shrink_to_fit();

@@ -1,11 +1,14 @@
 #include "ogskel/core/skeletonize.h"
 
+#include <algorithm>
 #include <chrono>
+#include <vector>
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
 #include "ogskel/core/octree.h"
 #include "ogskel/core/octree_graph.h"
+#include "ogskel/core/outlier_filter.h"
 #include "ogskel/core/reduction.h"
 #include "ogskel/core/slab_reduction.h"
 #include "refine.h"
@@ -72,6 +75,34 @@ absl::StatusOr<Skeleton> skeletonize(PointCloudView cloud, const SkeletonizeOpti
   octree_options.max_depth = options.max_depth;
   auto tree = BuildOctree(cloud, octree_options, control);
   if (!tree.ok()) return tree.status();
+
+  // Stray points (beyond the paper): find them on the first octree, then
+  // build the octree again without them, so that neither the bounding cube
+  // nor the leaves are shaped by points in the air.
+  PointCloudView work = cloud;
+  std::vector<float> kept_xyz;
+  std::vector<std::uint32_t> kept_index;  // work point -> input point
+  if (!options.raw && options.remove_stray_points) {
+    const std::uint32_t min_neighbors =
+        options.stray_min_neighbors != 0 ? options.stray_min_neighbors
+                                         : std::max<std::uint32_t>(4, octree_options.max_points_per_leaf / 8);
+    auto stray = FindStrayPoints(*tree, cloud, min_neighbors, control);
+    if (!stray.ok()) return stray.status();
+    const std::size_t strays = std::count(stray->begin(), stray->end(), 1);
+    if (strays > 0 && strays < cloud.size) {
+      kept_xyz.reserve(3 * (cloud.size - strays));
+      kept_index.reserve(cloud.size - strays);
+      for (std::size_t i = 0; i < cloud.size; ++i) {
+        if ((*stray)[i]) continue;
+        kept_xyz.insert(kept_xyz.end(), cloud.point(i), cloud.point(i) + 3);
+        kept_index.push_back(static_cast<std::uint32_t>(i));
+      }
+      work = {kept_xyz.data(), kept_index.size()};
+      stats.stray_points = strays;
+      tree = BuildOctree(work, octree_options, control);
+      if (!tree.ok()) return tree.status();
+    }
+  }
   stats.max_points_per_leaf = octree_options.max_points_per_leaf;
   stats.octree_depth = tree->deepest;
   stats.leaves = tree->leaves.size();
@@ -81,7 +112,8 @@ absl::StatusOr<Skeleton> skeletonize(PointCloudView cloud, const SkeletonizeOpti
   t = Clock::now();
   GraphOptions graph_options;
   graph_options.degenerate_floor = options.degenerate_floor;
-  auto graph = BuildOctreeGraph(*tree, cloud, graph_options, control);
+  graph_options.diagonal_edges = !options.raw && options.reduction == SkeletonizeOptions::Reduction::kGeodesicSlabs;
+  auto graph = BuildOctreeGraph(*tree, work, graph_options, control);
   if (!graph.ok()) return graph.status();
   stats.graph_vertices = graph->moments.size();
   stats.graph_edges = graph->edges.size();
@@ -92,9 +124,12 @@ absl::StatusOr<Skeleton> skeletonize(PointCloudView cloud, const SkeletonizeOpti
   t = Clock::now();
   const bool paper_reduction =
       options.raw || options.reduction == SkeletonizeOptions::Reduction::kEVPairs;
-  absl::StatusOr<ReducedGraph> reduced =
-      paper_reduction ? ReduceGraph(*graph, ReductionOptions{}, control)
-                      : ReduceBySlabs(*graph, SlabOptions{options.slab_width}, control);
+  absl::StatusOr<ReducedGraph> reduced;
+  if (paper_reduction) {
+    reduced = ReduceGraph(*graph, ReductionOptions{}, control);
+  } else {
+    reduced = ReduceBySlabs(*graph, SlabOptions{options.slab_width}, control);
+  }
   if (!reduced.ok()) return reduced.status();
   stats.reduced_vertices = reduced->moments.size();
   stats.reduced_edges = reduced->edges.size();
@@ -104,8 +139,13 @@ absl::StatusOr<Skeleton> skeletonize(PointCloudView cloud, const SkeletonizeOpti
   if (control) control->Report(Phase::kReduce, 1);
 
   t = Clock::now();
-  auto skeleton = RefineSkeleton(cloud, *tree, *reduced, options, control);
+  auto skeleton = RefineSkeleton(work, *tree, *reduced, options, control);
   if (!skeleton.ok()) return skeleton.status();
+  if (options.compute_labels && !kept_index.empty()) {
+    std::vector<std::uint32_t> labels(cloud.size, Skeleton::kNoNode);
+    for (std::size_t i = 0; i < kept_index.size(); ++i) labels[kept_index[i]] = skeleton->point_labels[i];
+    skeleton->point_labels = std::move(labels);
+  }
   stats.seconds_refine = SecondsSince(t);
   if (control) control->Report(Phase::kRefine, 1);
 

@@ -46,22 +46,24 @@ void Dijkstra(const std::vector<std::vector<Neighbor>>& adj, std::uint32_t sourc
 
 }  // namespace
 
-absl::StatusOr<ReducedGraph> ReduceBySlabs(const OctreeGraph& graph, const SlabOptions& options,
-                                           RunControl* control) {
+absl::StatusOr<GeodesicField> ComputeGeodesicField(const OctreeGraph& graph,
+                                                   RunControl* control) {
   const std::size_t n = graph.moments.size();
   std::vector<std::vector<Neighbor>> adj(n);
-  for (const FaceAdjacency& e : graph.edges) {
-    const double len = Distance(graph.moments[e.from].mean, graph.moments[e.to].mean);
-    adj[e.from].push_back({e.to, len});
-    adj[e.to].push_back({e.from, len});
+  for (const auto* list : {&graph.edges, &graph.diagonal_edges}) {
+    for (const FaceAdjacency& e : *list) {
+      const double len = Distance(graph.moments[e.from].mean, graph.moments[e.to].mean);
+      adj[e.from].push_back({e.to, len});
+      adj[e.to].push_back({e.from, len});
+    }
   }
   for (auto& list : adj) {
     std::sort(list.begin(), list.end(),
               [](const Neighbor& a, const Neighbor& b) { return a.v < b.v; });
   }
-
-  // Slab thickness from the point-weighted median leaf width: the scale at
-  // which most of the surface is sampled.
+  GeodesicField field;
+  // Point-weighted median leaf width: the scale at which most of the surface
+  // is sampled.
   std::vector<std::pair<double, double>> widths;  // (width, points)
   widths.reserve(n);
   double total = 0;
@@ -70,39 +72,47 @@ absl::StatusOr<ReducedGraph> ReduceBySlabs(const OctreeGraph& graph, const SlabO
     total += graph.moments[v].count;
   }
   std::sort(widths.begin(), widths.end());
-  double median_width = widths.empty() ? 1 : widths.back().first;
+  field.median_width = widths.empty() ? 1 : widths.back().first;
   for (double acc = 0; const auto& [w, c] : widths) {
     acc += c;
     if (acc >= total / 2) {
-      median_width = w;
+      field.median_width = w;
       break;
     }
   }
-  const double slab = options.slab_width * median_width;
-
   // Geodesic distance from an extremity of each component: the vertex
   // farthest from the component's lowest id (a double sweep).
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  std::vector<double> dist(n, kInf), dist2(n, kInf);
-  std::vector<std::int64_t> slab_of(n, -1);
+  std::vector<double> first(n, kInf);
+  field.distance.assign(n, kInf);
   std::vector<std::uint32_t> touched;
   for (std::uint32_t start = 0; start < n; ++start) {
-    if (dist[start] != kInf) continue;
+    if (first[start] != kInf) continue;
     if (control && control->cancelled()) {
-      return absl::CancelledError("skeletonize cancelled while cutting geodesic slabs");
+      return absl::CancelledError("skeletonize cancelled while measuring geodesic distance");
     }
     touched.clear();
-    Dijkstra(adj, start, dist, touched);
+    Dijkstra(adj, start, first, touched);
     std::uint32_t far = start;
     for (std::uint32_t v : touched) {
-      if (dist[v] > dist[far] || (dist[v] == dist[far] && v < far)) far = v;
+      if (first[v] > first[far] || (first[v] == first[far] && v < far)) far = v;
     }
-    std::vector<std::uint32_t> component = touched;
     touched.clear();
-    Dijkstra(adj, far, dist2, touched);
-    for (std::uint32_t v : component) {
-      slab_of[v] = static_cast<std::int64_t>(std::floor(dist2[v] / slab));
-    }
+    Dijkstra(adj, far, field.distance, touched);
+  }
+  return field;
+}
+
+absl::StatusOr<ReducedGraph> ReduceBySlabs(const OctreeGraph& graph, const SlabOptions& options,
+                                           RunControl* control) {
+  const std::size_t n = graph.moments.size();
+  auto field = ComputeGeodesicField(graph, control);
+  if (!field.ok()) return field.status();
+
+  const double slab = options.slab_width * field->median_width;
+  std::vector<std::int64_t> slab_of(n);
+  for (std::uint32_t v = 0; v < n; ++v) {
+    slab_of[v] = static_cast<std::int64_t>(std::floor(field->distance[v] / slab));
   }
 
   // Connected pieces of each slab: union of edges inside one slab.
@@ -112,10 +122,12 @@ absl::StatusOr<ReducedGraph> ReduceBySlabs(const OctreeGraph& graph, const SlabO
     while (parent[v] != v) v = parent[v] = parent[parent[v]];
     return v;
   };
-  for (const FaceAdjacency& e : graph.edges) {
-    if (slab_of[e.from] != slab_of[e.to]) continue;
-    const std::uint32_t a = find(e.from), b = find(e.to);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);  // keep the smaller id: deterministic
+  for (const auto* list : {&graph.edges, &graph.diagonal_edges}) {
+    for (const FaceAdjacency& e : *list) {
+      if (slab_of[e.from] != slab_of[e.to]) continue;
+      const std::uint32_t a = find(e.from), b = find(e.to);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);  // smaller id: deterministic
+    }
   }
   if (control && control->cancelled()) {
     return absl::CancelledError("skeletonize cancelled while cutting geodesic slabs");
@@ -134,11 +146,13 @@ absl::StatusOr<ReducedGraph> ReduceBySlabs(const OctreeGraph& graph, const SlabO
     }
     out.vertex_of_input[v] = index[root];
   }
-  for (const FaceAdjacency& e : graph.edges) {
-    std::uint32_t a = out.vertex_of_input[e.from], b = out.vertex_of_input[e.to];
-    if (a == b) continue;
-    if (a > b) std::swap(a, b);
-    out.edges.push_back({a, b});
+  for (const auto* list : {&graph.edges, &graph.diagonal_edges}) {
+    for (const FaceAdjacency& e : *list) {
+      std::uint32_t a = out.vertex_of_input[e.from], b = out.vertex_of_input[e.to];
+      if (a == b) continue;
+      if (a > b) std::swap(a, b);
+      out.edges.push_back({a, b});
+    }
   }
   std::sort(out.edges.begin(), out.edges.end());
   out.edges.erase(std::unique(out.edges.begin(), out.edges.end()), out.edges.end());

@@ -45,6 +45,7 @@ struct Octree {
   std::array<double, 3> origin{0, 0, 0};  // min corner of the bounding cube
   double cube_size = 1;                   // edge length of the root cube (> 0)
   std::vector<std::uint32_t> sorted_points;  // input indices, leaf by leaf
+  std::vector<std::uint64_t> sorted_codes;   // finest-level Morton code of each sorted point
   std::vector<OctreeLeaf> leaves;            // in Morton order
   std::uint32_t deepest = 0;
 

@@ -66,8 +66,15 @@ struct FaceAdjacency {
 // from the smaller (or, for equal sizes, the lower-coordinate) leaf. O(L log L).
 std::vector<FaceAdjacency> FaceAdjacentLeaves(const Octree& tree);
 
+// DiagonalAdjacentLeaves lists every pair of leaves that touch along an edge
+// or at a corner but share no face (the other 20 of the 26 neighbour
+// directions), each pair once, by the same smaller-side rule. `label` is
+// unused (0). O(L log L).
+std::vector<FaceAdjacency> DiagonalAdjacentLeaves(const Octree& tree);
+
 struct GraphOptions {
   double degenerate_floor = 0.144337567;  // see SkeletonizeOptions
+  bool diagonal_edges = false;            // also fill OctreeGraph::diagonal_edges
 };
 
 // The octree graph: one vertex per leaf (same index), edges that passed
@@ -77,6 +84,11 @@ struct OctreeGraph {
   std::vector<double> cell_width;    // per vertex, input units
   std::vector<FaceAdjacency> edges;
   std::uint64_t candidate_edges = 0;
+  // Beyond the paper: edge- and corner-adjacent leaves that pass Eq. 2.2.
+  // Not part of the octree graph proper (no direction label); the slab
+  // reduction uses them so that a level set crossing the cells diagonally
+  // stays connected.
+  std::vector<FaceAdjacency> diagonal_edges;
 };
 
 // ComputeLeafMoments gives the moments of each leaf's points (two passes over

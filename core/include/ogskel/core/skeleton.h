@@ -24,6 +24,7 @@ struct SkeletonNode {
 // Per-phase timings and graph sizes of one run.
 struct SkeletonStats {
   std::uint64_t points = 0;
+  std::uint64_t stray_points = 0;  // dropped before the octree (not in raw mode)
   std::uint32_t max_points_per_leaf = 0;  // the K used
   std::uint32_t octree_depth = 0;         // deepest leaf
   std::uint64_t leaves = 0;               // non-empty leaves = graph vertices

@@ -37,9 +37,9 @@ struct SkeletonizeOptions {
   enum class Reduction { kGeodesicSlabs, kEVPairs };
   Reduction reduction = Reduction::kGeodesicSlabs;
 
-  // Slab thickness for kGeodesicSlabs, in point-weighted median leaf widths.
-  // Valid: 0.25 .. 100.
-  double slab_width = 2.0;
+  // Slab thickness for kGeodesicSlabs, in point-weighted median leaf widths
+  // (see SlabOptions). Valid: 0.25 .. 100.
+  double slab_width = 5.0;
 
   // The paper's plain output only: no re-centring, clean-up or smoothing.
   // Radii and labels are still computed when asked for.
@@ -50,6 +50,14 @@ struct SkeletonizeOptions {
   // skeleton direction. Fixes one-sided scans, where the centroid of a cell's
   // points lies about 0.6 radius off the axis. Ignored when raw.
   bool recenter = true;
+
+  // Beyond the paper: drop stray points before building the graph: points
+  // with fewer than stray_min_neighbors points (themselves included) in their
+  // neighbourhood of 3x3x3 voxels of half the median leaf width. 0 selects
+  // max(4, K / 8). Stray points get no label (Skeleton::kNoNode). Ignored
+  // when raw.
+  bool remove_stray_points = true;
+  std::uint32_t stray_min_neighbors = 0;
 
   // Beyond the paper: remove terminal branches (spurs) whose length is below
   // spur_length times the radius at the junction they hang from, repeated until
@@ -66,6 +74,11 @@ struct SkeletonizeOptions {
   // are left by the reduction around a cross-section, not holes of the shape.
   // 0 disables. Ignored when raw.
   double loop_collapse = 8.0;
+
+  // Beyond the paper: nodes on branches are cut into sub-nodes about this far
+  // apart along the branch, in point-weighted median leaf widths (a slab piece
+  // is several of them long). 0 keeps one node per piece. Ignored when raw.
+  double node_spacing = 1.0;
 
   // Beyond the paper: Laplacian smoothing iterations of node positions along
   // the skeleton (junctions and endpoints stay). 0 disables. Ignored when raw.

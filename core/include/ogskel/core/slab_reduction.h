@@ -16,6 +16,8 @@
 // and cycles of the shape are kept.
 #pragma once
 
+#include <vector>
+
 #include "absl/status/statusor.h"
 #include "ogskel/core/octree_graph.h"
 #include "ogskel/core/reduction.h"
@@ -24,11 +26,25 @@
 namespace ogskel {
 
 struct SlabOptions {
-  // Slab thickness in units of the point-weighted median leaf width. Thinner
-  // slabs give more nodes but may cut a cross-section into pieces (small
-  // cycles, removed later by loop collapse). Valid: > 0.
-  double slab_width = 2.0;
+  // Slab thickness in units of the point-weighted median leaf width. A level
+  // set of geodesic distance from a point crosses a branch of radius r
+  // obliquely, over up to pi r of its length, and a thin slab of such a
+  // crossing falls apart into pieces that are not face- or edge-adjacent (a
+  // "ladder" of spurious cycles). Measured on the synthetic suite (20k points,
+  // 3 seeds x 9 conditions x 5 shapes), correct topology rose from 40% at 2
+  // widths to 71% at 5; the refinement step then cuts each branch piece back
+  // into nodes one leaf width apart. Valid: > 0.
+  double slab_width = 5.0;
 };
+
+// Geodesic distance along the octree graph (edge length = distance between
+// cell centroids) from an extremity of each connected component: the vertex
+// farthest from the component's lowest id. Deterministic; O(E log V).
+struct GeodesicField {
+  std::vector<double> distance;  // per vertex
+  double median_width = 1;       // point-weighted median leaf width
+};
+absl::StatusOr<GeodesicField> ComputeGeodesicField(const OctreeGraph& graph, RunControl* control);
 
 // ReduceBySlabs: cost two Dijkstra runs per component, O(E log V).
 // Deterministic (ties by vertex id).

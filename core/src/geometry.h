@@ -1,0 +1,41 @@
+// Private: small dense linear algebra for 3-vectors and symmetric 3x3 matrices.
+#pragma once
+
+#include <array>
+#include <cmath>
+
+namespace ogskel::geometry {
+
+using Vec3 = std::array<double, 3>;
+
+inline Vec3 Sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+inline Vec3 Add(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
+inline Vec3 Scale(const Vec3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
+inline double Dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+inline double Norm(const Vec3& a) { return std::sqrt(Dot(a, a)); }
+inline double Distance(const Vec3& a, const Vec3& b) { return Norm(Sub(a, b)); }
+inline Vec3 Cross(const Vec3& a, const Vec3& b) {
+  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+}
+inline Vec3 Normalized(const Vec3& a) {
+  const double n = Norm(a);
+  return n > 0 ? Scale(a, 1 / n) : Vec3{1, 0, 0};
+}
+
+// Two unit vectors completing unit `t` to an orthonormal basis.
+inline void OrthonormalBasis(const Vec3& t, Vec3* e1, Vec3* e2) {
+  const Vec3 helper = std::abs(t[0]) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+  *e1 = Normalized(Cross(t, helper));
+  *e2 = Cross(t, *e1);
+}
+
+// Eigen-decomposition of a symmetric 3x3 matrix given as its upper triangle
+// (xx, xy, xz, yy, yz, zz) by cyclic Jacobi rotations. Eigenvalues ascending;
+// vectors[i] is the unit eigenvector of values[i].
+struct Eigen3 {
+  Vec3 values;
+  std::array<Vec3, 3> vectors;
+};
+Eigen3 SymmetricEigen(const std::array<double, 6>& upper);
+
+}  // namespace ogskel::geometry
