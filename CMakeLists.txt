@@ -54,6 +54,8 @@ if(OGSKEL_BUILD_SERVICE)
   find_package(Protobuf REQUIRED)
   find_package(gRPC CONFIG REQUIRED)
   find_package(spdlog REQUIRED)
+  add_subdirectory(proto)
+  add_subdirectory(server)
 endif()
 
 add_subdirectory(core)

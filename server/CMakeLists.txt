@@ -1,0 +1,1 @@
+# ogskel-server (in progress)
