@@ -1,1 +1,23 @@
-# ogskel-server (in progress)
+# ogskel_server_lib: the ogskel.v1.Skeletonizer service (gRPC callback API),
+# its worker pool, limits and logging; `ogskel-server`: a thin main() over it.
+add_library(ogskel_server_lib STATIC
+  src/worker_pool.cpp
+  src/job.cpp
+  src/logging.cpp
+  src/service.cpp
+  src/server.cpp
+)
+target_include_directories(ogskel_server_lib
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(ogskel_server_lib
+  PUBLIC ogskel_core absl::status absl::statusor
+  PRIVATE ogskel_proto_convert ogskel_proto gRPC::grpc++ gRPC::grpc++_reflection
+          spdlog::spdlog absl::strings absl::str_format Threads::Threads)
+target_compile_definitions(ogskel_server_lib PRIVATE OGSKEL_VERSION="${PROJECT_VERSION}")
+ogskel_warnings(ogskel_server_lib)
+
+add_executable(ogskel-server main.cpp)
+target_link_libraries(ogskel-server PRIVATE ogskel_server_lib
+  absl::flags absl::flags_parse absl::flags_usage absl::flags_reflection absl::strings)
+ogskel_warnings(ogskel-server)

@@ -1,0 +1,142 @@
+// ogskel-server: the ogskel gRPC service. Parses flags (each also settable as
+// an OGSKEL_<FLAG> environment variable; the command line wins), starts the
+// server and drains it on SIGTERM/SIGINT.
+#include <csignal>
+#include <algorithm>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <pthread.h>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/flags/reflection.h"
+#include "absl/flags/usage.h"
+#include "absl/flags/usage_config.h"
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_replace.h"
+#include "ogskel/server/server.h"
+
+ABSL_FLAG(std::string, address, "0.0.0.0:50051", "host:port to listen on (port 0: any free port)");
+ABSL_FLAG(int32_t, workers, 0, "worker threads computing skeletons; 0 = hardware cores");
+ABSL_FLAG(int32_t, queue_depth, 16,
+          "jobs that may wait for a worker; more get RESOURCE_EXHAUSTED at once");
+ABSL_FLAG(uint64_t, max_points, 20'000'000, "most points one job may upload");
+ABSL_FLAG(uint64_t, max_message_bytes, 4u << 20, "largest request message accepted, in bytes");
+ABSL_FLAG(uint64_t, memory_budget_bytes, 1ull << 30,
+          "bytes of buffered points (12 per point) all jobs together may hold");
+ABSL_FLAG(double, drain_seconds, 30,
+          "on SIGTERM/SIGINT: time running and queued jobs get to finish before they are "
+          "cancelled");
+ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error or off");
+ABSL_FLAG(std::string, log_format, "text", "text or json (one object per line)");
+
+namespace {
+
+constexpr const char* kFlagNames[] = {
+    "address",        "workers",           "queue_depth", "max_points",
+    "max_message_bytes", "memory_budget_bytes", "drain_seconds", "log_level",
+    "log_format",
+};
+
+// ApplyEnvironment sets each flag from OGSKEL_<NAME> when that is set; called
+// before the command line is parsed, so the command line wins.
+bool ApplyEnvironment() {
+  bool ok = true;
+  for (const char* name : kFlagNames) {
+    const std::string var = "OGSKEL_" + absl::AsciiStrToUpper(name);
+    const char* value = std::getenv(var.c_str());
+    if (value == nullptr) continue;
+    absl::CommandLineFlag* flag = absl::FindCommandLineFlag(name);
+    std::string error;
+    if (flag == nullptr || !flag->ParseFrom(value, &error)) {
+      std::fprintf(stderr, "ogskel-server: bad %s='%s': %s\n", var.c_str(), value, error.c_str());
+      ok = false;
+    }
+  }
+  return ok;
+}
+
+// DashesToUnderscores rewrites --queue-depth=3 as --queue_depth=3 (Abseil
+// flag names cannot hold dashes); values are left alone.
+std::vector<std::string> DashesToUnderscores(int argc, char** argv) {
+  std::vector<std::string> args(argv, argv + argc);
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    std::string& a = args[i];
+    if (a == "--") break;
+    if (a.size() < 3 || a[0] != '-' || a[1] != '-') continue;
+    const std::size_t end = std::min(a.find('='), a.size());
+    for (std::size_t j = 2; j < end; ++j) {
+      if (a[j] == '-') a[j] = '_';
+    }
+  }
+  return args;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  absl::FlagsUsageConfig config;
+  config.contains_help_flags = [](absl::string_view file) {
+    return absl::StrContains(file, "server/main.cpp");
+  };
+  config.contains_helpshort_flags = config.contains_help_flags;
+  config.version_string = [] { return std::string("ogskel-server ") + ogskel::server::Version() + "\n"; };
+  config.normalize_filename = [](absl::string_view f) { return std::string(f); };
+  absl::SetFlagsUsageConfig(config);
+  absl::SetProgramUsageMessage(
+      "ogskel-server [--flag=value ...]\n\n"
+      "The ogskel gRPC service (ogskel.v1.Skeletonizer): curve skeletons of point clouds.\n"
+      "Every flag can also be set as an environment variable OGSKEL_<FLAG> (e.g.\n"
+      "OGSKEL_WORKERS=4); a flag on the command line wins. SIGTERM/SIGINT drain the\n"
+      "server (health NOT_SERVING, no new calls, jobs get --drain-seconds) and exit 0.\n"
+      "Flag names may be written with - or _ (--queue-depth or --queue_depth).");
+  if (!ApplyEnvironment()) return 2;
+  std::vector<std::string> args = DashesToUnderscores(argc, argv);
+  std::vector<char*> arg_ptrs;
+  for (std::string& a : args) arg_ptrs.push_back(a.data());
+  absl::ParseCommandLine(static_cast<int>(arg_ptrs.size()), arg_ptrs.data());
+
+  if (absl::Status s = ogskel::server::ConfigureLogging(absl::GetFlag(FLAGS_log_level),
+                                                        absl::GetFlag(FLAGS_log_format));
+      !s.ok()) {
+    std::fprintf(stderr, "ogskel-server: %s\n", std::string(s.message()).c_str());
+    return 2;
+  }
+  const double drain_seconds = absl::GetFlag(FLAGS_drain_seconds);
+  if (!(drain_seconds >= 0 && drain_seconds <= 86400)) {
+    std::fprintf(stderr, "ogskel-server: --drain-seconds must be 0 .. 86400\n");
+    return 2;
+  }
+
+  ogskel::server::ServerOptions options;
+  options.address = absl::GetFlag(FLAGS_address);
+  options.workers = absl::GetFlag(FLAGS_workers);
+  options.queue_depth = absl::GetFlag(FLAGS_queue_depth);
+  options.max_points = absl::GetFlag(FLAGS_max_points);
+  options.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
+  options.memory_budget_bytes = absl::GetFlag(FLAGS_memory_budget_bytes);
+
+  // Block the shutdown signals in every thread (gRPC's and the workers
+  // inherit the mask) and wait for them here.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  absl::StatusOr<std::unique_ptr<ogskel::server::Server>> server =
+      ogskel::server::Server::Start(options);
+  if (!server.ok()) {
+    std::fprintf(stderr, "ogskel-server: %s\n", std::string(server.status().message()).c_str());
+    return 1;
+  }
+  int sig = 0;
+  sigwait(&signals, &sig);
+  (*server)->Shutdown(std::chrono::milliseconds(static_cast<std::int64_t>(drain_seconds * 1000)));
+  return 0;
+}

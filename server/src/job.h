@@ -1,0 +1,93 @@
+// job.h: one skeletonization job: its upload (validated message by message),
+// its budgeted point buffer, and its run on a worker. No gRPC here; the
+// reactors in service.cpp drive it.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "ogskel/core/run_control.h"
+#include "ogskel/core/skeleton.h"
+#include "ogskel/core/skeletonize.h"
+#include "ogskel/server/server.h"
+#include "ogskel/v1/skeletonizer.pb.h"
+#include "worker_pool.h"
+
+namespace ogskel::server {
+
+// JobLimits are the per-job limits and the shared memory budget.
+struct JobLimits {
+  std::uint64_t max_points = 0;
+  MemoryBudget* budget = nullptr;
+};
+
+class Job final : public PoolTask {
+ public:
+  // DoneFn receives the result, exactly once, on a worker thread (or the
+  // thread that dropped the job). ProgressFn is called on the worker thread.
+  using DoneFn = std::function<void(absl::StatusOr<Skeleton> result)>;
+  using ProgressFn = std::function<void(Phase phase, double fraction)>;
+
+  Job(std::string id, JobLimits limits, SkeletonizeFn fn);
+
+  // Add validates and applies one message of the upload stream:
+  // InvalidArgument for a malformed stream, ResourceExhausted when the memory
+  // budget is used up. After an error the job must not be used further.
+  absl::Status Add(const v1::SkeletonizeRequest& request);
+  // EndUpload checks the complete stream (options seen, points present, as
+  // many as announced).
+  absl::Status EndUpload();
+
+  // Before submitting to the pool: where results go, and the deadline.
+  void Prepare(DoneFn done, ProgressFn progress, std::chrono::system_clock::time_point deadline);
+  // Cancel asks a running (or about-to-run) job to stop: it then finishes
+  // with Cancelled (or DeadlineExceeded when the deadline has passed).
+  void Cancel() { control_.Cancel(); }
+
+  void Run() override;
+  void Drop(const absl::Status& why) override;
+
+  // Read-only facts for logging; valid while the caller owns the job. The
+  // timings are final once DoneFn ran.
+  const std::string& id() const { return id_; }
+  const std::string& client_job_id() const { return client_job_id_; }
+  bool has_options() const { return has_options_; }
+  std::uint64_t points() const { return points_; }
+  double seconds_upload() const { return seconds_upload_; }
+  double seconds_queued() const { return seconds_queued_; }
+  double seconds_run() const { return seconds_run_; }
+
+ private:
+  void Release();
+  bool DeadlinePassed() const;
+
+  const std::string id_;
+  const JobLimits limits_;
+  const SkeletonizeFn fn_;
+  Reservation reservation_;
+  RunControl control_;
+  DoneFn done_;
+  std::chrono::system_clock::time_point deadline_ = std::chrono::system_clock::time_point::max();
+
+  // Upload state (touched by one reaction at a time).
+  bool has_options_ = false;
+  std::uint64_t messages_ = 0;
+  SkeletonizeOptions options_;
+  std::string client_job_id_;
+  std::uint64_t expected_ = 0;
+  std::uint64_t points_ = 0;
+  std::vector<float> xyz_;
+
+  std::chrono::steady_clock::time_point created_;
+  std::chrono::steady_clock::time_point submitted_;
+  double seconds_upload_ = 0;
+  double seconds_queued_ = 0;
+  double seconds_run_ = 0;
+};
+
+}  // namespace ogskel::server

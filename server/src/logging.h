@@ -1,0 +1,42 @@
+// logging.h: the server's structured log lines (spdlog underneath, text or
+// JSON). spdlog stays out of this header.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "absl/status/status.h"
+
+namespace ogskel::server {
+
+enum class LogLevel { kDebug, kInfo, kWarn, kError };
+
+// ConfigureLogging sets the process-wide logger: `level` one of trace, debug,
+// info, warn, error, off; `format` "text" (human-readable) or "json" (one
+// object per line: ts, level, event and the fields). InvalidArgument otherwise.
+absl::Status ConfigureLogger(std::string_view level, std::string_view format);
+
+// LogLine builds one log event of named fields and writes it on destruction:
+//   LogLine(LogLevel::kInfo, "job").Str("id", id).Num("points", n);
+class LogLine {
+ public:
+  LogLine(LogLevel level, std::string_view event);
+  ~LogLine();
+  LogLine(const LogLine&) = delete;
+  LogLine& operator=(const LogLine&) = delete;
+
+  LogLine& Str(std::string_view key, std::string_view value);
+  LogLine& Num(std::string_view key, std::uint64_t value);
+  LogLine& Num(std::string_view key, double value);
+  LogLine& Bool(std::string_view key, bool value);
+
+ private:
+  void Key(std::string_view key);
+  LogLevel level_;
+  bool enabled_;
+  bool json_;
+  std::string text_;
+};
+
+}  // namespace ogskel::server

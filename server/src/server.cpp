@@ -1,0 +1,135 @@
+#include "ogskel/server/server.h"
+
+#include <algorithm>
+#include <climits>
+#include <mutex>
+#include <thread>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "grpcpp/ext/proto_server_reflection_plugin.h"
+#include "grpcpp/grpcpp.h"
+#include "grpcpp/health_check_service_interface.h"
+#include "logging.h"
+#include "service.h"
+#include "worker_pool.h"
+
+#ifndef OGSKEL_VERSION
+#define OGSKEL_VERSION "unknown"
+#endif
+
+namespace ogskel::server {
+
+const char* Version() { return OGSKEL_VERSION; }
+
+absl::Status ConfigureLogging(const std::string& level, const std::string& format) {
+  return ConfigureLogger(level, format);
+}
+
+absl::Status ValidateServerOptions(const ServerOptions& o) {
+  if (o.address.empty()) return absl::InvalidArgumentError("--address must not be empty");
+  if (o.workers < 0 || o.workers > 1024) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("--workers=%d must be 0 (hardware cores) .. 1024", o.workers));
+  }
+  if (o.queue_depth < 0 || o.queue_depth > 1'000'000) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("--queue-depth=%d must be 0 .. 1000000", o.queue_depth));
+  }
+  if (o.max_points == 0 || o.max_points > (1ull << 31)) {
+    return absl::InvalidArgumentError(
+        absl::StrFormat("--max-points=%d must be 1 .. 2^31", o.max_points));
+  }
+  if (o.max_message_bytes < 1024 || o.max_message_bytes > static_cast<std::uint64_t>(INT_MAX)) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "--max-message-bytes=%d must be 1024 .. %d", o.max_message_bytes, INT_MAX));
+  }
+  if (o.memory_budget_bytes < 12) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "--memory-budget-bytes=%d must hold at least one point (12 bytes)",
+        o.memory_budget_bytes));
+  }
+  return absl::OkStatus();
+}
+
+class Server::Impl {
+ public:
+  explicit Impl(const ServerOptions& options)
+      : options_(options),
+        pool_(options.workers > 0 ? options.workers
+                                  : std::max(1u, std::thread::hardware_concurrency()),
+              options.queue_depth),
+        budget_(options.memory_budget_bytes),
+        service_(options, &pool_, &budget_) {}
+
+  absl::Status Start() {
+    grpc::EnableDefaultHealthCheckService(true);
+    grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+    grpc::ServerBuilder builder;
+    builder.AddListeningPort(options_.address, grpc::InsecureServerCredentials(), &port_);
+    builder.SetMaxReceiveMessageSize(static_cast<int>(options_.max_message_bytes));
+    builder.RegisterService(&service_);
+    server_ = builder.BuildAndStart();
+    if (server_ == nullptr || port_ == 0) {
+      pool_.Shutdown();
+      return absl::UnavailableError(
+          absl::StrCat("cannot listen on --address=", options_.address));
+    }
+    if (auto* health = server_->GetHealthCheckService()) health->SetServingStatus(true);
+    LogLine(LogLevel::kInfo, "start")
+        .Str("version", Version())
+        .Str("address", options_.address)
+        .Num("port", static_cast<std::uint64_t>(port_))
+        .Num("workers", static_cast<std::uint64_t>(pool_.workers()))
+        .Num("queue_depth", static_cast<std::uint64_t>(pool_.queue_depth()))
+        .Num("max_points", options_.max_points)
+        .Num("max_message_bytes", options_.max_message_bytes)
+        .Num("memory_budget_bytes", options_.memory_budget_bytes);
+    return absl::OkStatus();
+  }
+
+  void Shutdown(std::chrono::milliseconds drain) {
+    std::lock_guard<std::mutex> lock(shutdown_mu_);
+    if (server_ == nullptr) return;
+    LogLine(LogLevel::kInfo, "drain")
+        .Num("seconds", std::chrono::duration<double>(drain).count())
+        .Num("queued", static_cast<std::uint64_t>(pool_.queued()))
+        .Num("running", static_cast<std::uint64_t>(pool_.running()));
+    if (auto* health = server_->GetHealthCheckService()) health->SetServingStatus(false);
+    // Refuses new calls at once; in-flight calls get until the deadline, then
+    // gRPC cancels them, which cancels their jobs (OnCancel).
+    server_->Shutdown(std::chrono::system_clock::now() + drain);
+    service_.WaitForCalls();
+    server_->Wait();
+    pool_.Shutdown();
+    server_.reset();
+    LogLine(LogLevel::kInfo, "stopped");
+  }
+
+  int port() const { return port_; }
+  int workers() const { return pool_.workers(); }
+
+ private:
+  const ServerOptions options_;
+  WorkerPool pool_;
+  MemoryBudget budget_;
+  SkeletonizerService service_;
+  int port_ = 0;
+  std::mutex shutdown_mu_;
+  std::unique_ptr<grpc::Server> server_;
+};
+
+absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
+  if (absl::Status s = ValidateServerOptions(options); !s.ok()) return s;
+  auto impl = std::make_unique<Impl>(options);
+  if (absl::Status s = impl->Start(); !s.ok()) return s;
+  return std::unique_ptr<Server>(new Server(std::move(impl)));
+}
+
+Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Server::~Server() { Shutdown(std::chrono::milliseconds(0)); }
+int Server::port() const { return impl_->port(); }
+int Server::workers() const { return impl_->workers(); }
+void Server::Shutdown(std::chrono::milliseconds drain) { impl_->Shutdown(drain); }
+
+}  // namespace ogskel::server

@@ -1,0 +1,427 @@
+#include "service.h"
+
+#include <optional>
+#include <thread>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "logging.h"
+#include "ogskel/v1/convert.h"
+#include "ogskel/v1/status_mapping.h"
+
+namespace ogskel::server {
+namespace {
+
+using v1::SkeletonizeEvent;
+using v1::SkeletonizeRequest;
+
+// CallCore is what both Skeletonize reactors share: the job and its upload,
+// submission to the pool, cancellation and the once-only finish with its log
+// line.
+//
+// Lifetime rule: once a job is submitted, only the job's DoneFn finishes the
+// call, so the reactor outlives every callback the job makes. Cancellation of
+// a submitted job therefore goes through the pool (Remove -> Drop) or the
+// job's RunControl, never straight to Finish().
+class CallCore {
+ public:
+  CallCore(SkeletonizerService* service, grpc::CallbackServerContext* ctx)
+      : service_(service), ctx_(ctx), job_(service->NewJob()), peer_(ctx->peer()) {}
+
+  SkeletonizerService* service() const { return service_; }
+  Job& job() { return *job_; }
+
+  // OnMessage applies one request; the first JobOptions also check that the
+  // queue has room, so a busy server refuses before the upload.
+  absl::Status OnMessage(const SkeletonizeRequest& request) {
+    const bool had_options = job_->has_options();
+    absl::Status s = job_->Add(request);
+    if (s.ok() && !had_options && job_->has_options()) {
+      s = service_->pool()->CheckCapacity();
+      if (!s.ok()) queue_full_ = true;
+    }
+    return s;
+  }
+
+  // EndOfStream is called when a read fails: the upload is complete, unless
+  // the call was cancelled.
+  absl::Status EndOfStream() {
+    if (ctx_->IsCancelled()) return CancelStatus();
+    return job_->EndUpload();
+  }
+
+  // Submit hands the job to the pool; returns the queue position.
+  absl::StatusOr<std::uint32_t> Submit(Job::DoneFn done, Job::ProgressFn progress) {
+    job_->Prepare(std::move(done), std::move(progress), ctx_->deadline());
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (cancelled_) return CancelStatus();
+      submitted_ = true;
+    }
+    absl::StatusOr<std::uint32_t> position = service_->pool()->Submit(job_);
+    if (!position.ok()) {
+      std::lock_guard<std::mutex> lock(mu_);
+      submitted_ = false;
+      queue_full_ = position.status().code() == absl::StatusCode::kResourceExhausted;
+    }
+    return position;
+  }
+
+  // Cancel reacts to OnCancel. True: nothing was submitted, the caller
+  // finishes the call now. False: the job will finish it.
+  bool Cancel() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      cancelled_ = true;
+      if (!submitted_) return true;
+    }
+    if (service_->pool()->Remove(job_.get())) {
+      job_->Drop(CancelStatus());
+    } else {
+      job_->Cancel();
+    }
+    return false;
+  }
+
+  absl::Status CancelStatus() const {
+    if (ctx_->deadline() != std::chrono::system_clock::time_point::max() &&
+        std::chrono::system_clock::now() >= ctx_->deadline()) {
+      return absl::DeadlineExceededError("the call's deadline passed");
+    }
+    return absl::CancelledError("the client cancelled the call");
+  }
+
+  void set_stats(const SkeletonStats& stats) { stats_ = stats; }
+
+  // BeginFinish returns false when the call was already finished; otherwise
+  // it logs the job and the caller must call Finish() (its last act).
+  bool BeginFinish(const absl::Status& status) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (finished_) return false;
+      finished_ = true;
+    }
+    if (queue_full_ && status.code() == absl::StatusCode::kResourceExhausted) {
+      ctx_->AddTrailingMetadata("grpc-retry-pushback-ms", "2000");
+    }
+    Log(status);
+    return true;
+  }
+
+ private:
+  void Log(const absl::Status& status) {
+    LogLevel level = LogLevel::kInfo;
+    switch (status.code()) {
+      case absl::StatusCode::kOk:
+      case absl::StatusCode::kCancelled:
+      case absl::StatusCode::kInvalidArgument:
+        break;
+      case absl::StatusCode::kInternal:
+      case absl::StatusCode::kUnknown:
+        level = LogLevel::kError;
+        break;
+      default:
+        level = LogLevel::kWarn;
+    }
+    LogLine line(level, "job");
+    line.Str("id", job_->id())
+        .Str("client_id", job_->client_job_id())
+        .Str("peer", peer_)
+        .Num("points", job_->points())
+        .Str("code", absl::StatusCodeToString(status.code()))
+        .Num("upload_s", job_->seconds_upload())
+        .Num("queued_s", job_->seconds_queued())
+        .Num("run_s", job_->seconds_run());
+    if (stats_) {
+      line.Num("validate_s", stats_->seconds_validate)
+          .Num("octree_s", stats_->seconds_octree)
+          .Num("graph_s", stats_->seconds_graph)
+          .Num("reduce_s", stats_->seconds_reduce)
+          .Num("refine_s", stats_->seconds_refine)
+          .Num("nodes", stats_->skeleton_nodes)
+          .Num("edges", stats_->skeleton_edges);
+    }
+    if (!status.ok()) line.Str("message", std::string(status.message()));
+  }
+
+  SkeletonizerService* const service_;
+  grpc::CallbackServerContext* const ctx_;
+  const std::shared_ptr<Job> job_;
+  const std::string peer_;
+  std::optional<SkeletonStats> stats_;  // set on the thread that finishes
+  bool queue_full_ = false;             // likewise
+
+  std::mutex mu_;
+  bool cancelled_ ABSL_GUARDED_BY(mu_) = false;
+  bool submitted_ ABSL_GUARDED_BY(mu_) = false;
+  bool finished_ ABSL_GUARDED_BY(mu_) = false;
+};
+
+void FillResponse(const Skeleton& skeleton, const Job& job, v1::SkeletonizeResponse* response) {
+  v1::ToProto(skeleton, response);
+  response->set_job_id(job.id());
+  response->mutable_stats()->set_seconds_upload(job.seconds_upload());
+  response->mutable_stats()->set_seconds_queued(job.seconds_queued());
+}
+
+// SkeletonizeReactor serves Skeletonize: read the upload, run, answer.
+class SkeletonizeReactor final : public grpc::ServerReadReactor<SkeletonizeRequest> {
+ public:
+  SkeletonizeReactor(SkeletonizerService* service, grpc::CallbackServerContext* ctx,
+                     v1::SkeletonizeResponse* response)
+      : core_(service, ctx), response_(response) {
+    service->CallStarted();
+    StartRead(&request_);
+  }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) {
+      if (absl::Status s = core_.EndOfStream(); !s.ok()) return FinishOnce(s);
+      absl::StatusOr<std::uint32_t> position =
+          core_.Submit([this](absl::StatusOr<Skeleton> r) { OnJobDone(std::move(r)); }, nullptr);
+      if (!position.ok()) FinishOnce(position.status());
+      return;  // the job finishes the call
+    }
+    if (absl::Status s = core_.OnMessage(request_); !s.ok()) return FinishOnce(s);
+    StartRead(&request_);
+  }
+
+  void OnCancel() override {
+    if (core_.Cancel()) FinishOnce(core_.CancelStatus());
+  }
+
+  void OnDone() override {
+    SkeletonizerService* service = core_.service();
+    delete this;
+    service->CallDone();
+  }
+
+ private:
+  // On a worker thread (or where the job was dropped).
+  void OnJobDone(absl::StatusOr<Skeleton> result) {
+    if (result.ok()) {
+      FillResponse(*result, core_.job(), response_);
+      core_.set_stats(result->stats);
+    }
+    FinishOnce(result.status());
+  }
+
+  void FinishOnce(const absl::Status& status) {
+    if (core_.BeginFinish(status)) Finish(v1::ToGrpcStatus(status));
+  }
+
+  CallCore core_;
+  v1::SkeletonizeResponse* const response_;
+  SkeletonizeRequest request_;
+};
+
+// StreamReactor serves SkeletonizeStream: as Skeletonize, with accepted and
+// progress events. One write is in flight at a time; progress is coalesced
+// (only the latest pending one is sent).
+class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, SkeletonizeEvent> {
+ public:
+  StreamReactor(SkeletonizerService* service, grpc::CallbackServerContext* ctx)
+      : core_(service, ctx) {
+    service->CallStarted();
+    StartRead(&request_);
+  }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) {
+      if (absl::Status s = core_.EndOfStream(); !s.ok()) return FinishOnce(s);
+      absl::Status error;
+      {
+        // Held across Submit so that `accepted` is queued before any event of
+        // the job (whose callbacks take mu_).
+        std::lock_guard<std::mutex> lock(mu_);
+        absl::StatusOr<std::uint32_t> position = core_.Submit(
+            [this](absl::StatusOr<Skeleton> r) { OnJobDone(std::move(r)); },
+            [this](Phase phase, double fraction) { OnProgress(phase, fraction); });
+        if (position.ok()) {
+          SkeletonizeEvent event;
+          event.mutable_accepted()->set_queue_position(*position);
+          event.mutable_accepted()->set_job_id(core_.job().id());
+          accepted_ = std::move(event);
+        } else {
+          error = position.status();
+        }
+      }
+      if (!error.ok()) return FinishOnce(error);  // nothing was written yet
+      Pump();
+      return;
+    }
+    if (absl::Status s = core_.OnMessage(request_); !s.ok()) return FinishOnce(s);
+    StartRead(&request_);
+  }
+
+  void OnWriteDone(bool ok) override {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      write_in_flight_ = false;
+      if (!ok) write_failed_ = true;
+    }
+    Pump();
+  }
+
+  void OnCancel() override {
+    if (core_.Cancel()) FinishOnce(core_.CancelStatus());  // not submitted: no writes
+  }
+
+  void OnDone() override {
+    SkeletonizerService* service = core_.service();
+    delete this;
+    service->CallDone();
+  }
+
+ private:
+  void OnProgress(Phase phase, double fraction) {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (write_failed_) return;
+      if (phase == last_phase_ && fraction < 1.0 && fraction < last_fraction_ + 0.01) return;
+      last_phase_ = phase;
+      last_fraction_ = fraction;
+      SkeletonizeEvent event;
+      event.mutable_progress()->set_phase(v1::ToProto(phase));
+      event.mutable_progress()->set_fraction(fraction);
+      progress_ = std::move(event);
+    }
+    Pump();
+  }
+
+  void OnJobDone(absl::StatusOr<Skeleton> result) {
+    std::optional<SkeletonizeEvent> event;
+    if (result.ok()) {
+      event.emplace();
+      FillResponse(*result, core_.job(), event->mutable_result());
+      core_.set_stats(result->stats);
+    }
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      job_done_ = true;
+      progress_.reset();
+      if (event) {
+        result_ = std::move(event);
+      } else {
+        final_status_ = result.status();
+      }
+    }
+    Pump();
+  }
+
+  // Pump starts the next write, or finishes the call when all is written.
+  void Pump() {
+    absl::Status finish_with;
+    bool start_write = false;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (write_in_flight_ || finishing_) return;
+      std::optional<SkeletonizeEvent>* next = nullptr;
+      if (write_failed_) {
+        if (!job_done_) return;  // wait for the job (OnCancel cancelled it)
+        finish_with = final_status_.ok() ? absl::CancelledError("the stream broke") : final_status_;
+      } else if (accepted_) {
+        next = &accepted_;
+      } else if (progress_) {
+        next = &progress_;
+      } else if (result_) {
+        next = &result_;
+      } else if (job_done_) {
+        finish_with = final_status_;  // OK once the result is written
+      } else {
+        return;
+      }
+      if (next != nullptr) {
+        write_ = std::move(**next);
+        next->reset();
+        write_in_flight_ = true;
+        start_write = true;
+      } else {
+        finishing_ = true;
+      }
+    }
+    // Outside mu_: a reaction may run inline, and Finish() must be our last act.
+    if (start_write) {
+      StartWrite(&write_);
+    } else {
+      FinishOnce(finish_with);
+    }
+  }
+
+  void FinishOnce(const absl::Status& status) {
+    if (core_.BeginFinish(status)) Finish(v1::ToGrpcStatus(status));
+  }
+
+  CallCore core_;
+  SkeletonizeRequest request_;
+  SkeletonizeEvent write_;  // the write in flight; only touched when none is
+
+  std::mutex mu_;
+  bool write_in_flight_ ABSL_GUARDED_BY(mu_) = false;
+  bool write_failed_ ABSL_GUARDED_BY(mu_) = false;
+  bool job_done_ ABSL_GUARDED_BY(mu_) = false;
+  bool finishing_ ABSL_GUARDED_BY(mu_) = false;
+  absl::Status final_status_ ABSL_GUARDED_BY(mu_);
+  std::optional<SkeletonizeEvent> accepted_ ABSL_GUARDED_BY(mu_);
+  std::optional<SkeletonizeEvent> progress_ ABSL_GUARDED_BY(mu_);
+  std::optional<SkeletonizeEvent> result_ ABSL_GUARDED_BY(mu_);
+  Phase last_phase_ ABSL_GUARDED_BY(mu_) = Phase::kValidate;
+  double last_fraction_ ABSL_GUARDED_BY(mu_) = -1.0;
+};
+
+}  // namespace
+
+SkeletonizerService::SkeletonizerService(const ServerOptions& options, WorkerPool* pool,
+                                         MemoryBudget* budget)
+    : options_(options), pool_(pool), budget_(budget) {}
+
+std::shared_ptr<Job> SkeletonizerService::NewJob() {
+  return std::make_shared<Job>(absl::StrCat("job-", next_job_.fetch_add(1)),
+                               JobLimits{options_.max_points, budget_}, options_.skeletonize);
+}
+
+void SkeletonizerService::CallStarted() {
+  std::lock_guard<std::mutex> lock(mu_);
+  ++calls_;
+}
+
+void SkeletonizerService::CallDone() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (--calls_ == 0) calls_cv_.notify_all();
+}
+
+void SkeletonizerService::WaitForCalls() {
+  std::unique_lock<std::mutex> lock(mu_);
+  calls_cv_.wait(lock, [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return calls_ == 0; });
+}
+
+grpc::ServerReadReactor<SkeletonizeRequest>* SkeletonizerService::Skeletonize(
+    grpc::CallbackServerContext* context, v1::SkeletonizeResponse* response) {
+  return new SkeletonizeReactor(this, context, response);
+}
+
+grpc::ServerBidiReactor<SkeletonizeRequest, SkeletonizeEvent>*
+SkeletonizerService::SkeletonizeStream(grpc::CallbackServerContext* context) {
+  return new StreamReactor(this, context);
+}
+
+grpc::ServerUnaryReactor* SkeletonizerService::GetServerInfo(
+    grpc::CallbackServerContext* context, const v1::GetServerInfoRequest* /*request*/,
+    v1::ServerInfo* response) {
+  response->set_version(Version());
+  v1::Limits* limits = response->mutable_limits();
+  limits->set_max_points(options_.max_points);
+  limits->set_max_message_bytes(options_.max_message_bytes);
+  limits->set_memory_budget_bytes(budget_->limit());
+  response->set_workers(static_cast<std::uint32_t>(pool_->workers()));
+  response->set_queue_depth(static_cast<std::uint32_t>(pool_->queue_depth()));
+  response->set_queued(pool_->queued());
+  response->set_running(pool_->running());
+  response->set_memory_used_bytes(budget_->used());
+  grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+  reactor->Finish(grpc::Status::OK);
+  return reactor;
+}
+
+}  // namespace ogskel::server

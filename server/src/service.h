@@ -1,0 +1,53 @@
+// service.h: the ogskel.v1.Skeletonizer service on gRPC's callback API. The
+// reactors only move bytes and validate the stream; jobs run on the
+// WorkerPool.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <mutex>
+#include <string>
+
+#include "absl/base/thread_annotations.h"
+#include "grpcpp/grpcpp.h"
+#include "job.h"
+#include "ogskel/server/server.h"
+#include "ogskel/v1/skeletonizer.grpc.pb.h"
+#include "worker_pool.h"
+
+namespace ogskel::server {
+
+class SkeletonizerService final : public v1::Skeletonizer::CallbackService {
+ public:
+  // `pool` and `budget` outlive the service; `options` is copied.
+  SkeletonizerService(const ServerOptions& options, WorkerPool* pool, MemoryBudget* budget);
+
+  grpc::ServerReadReactor<v1::SkeletonizeRequest>* Skeletonize(
+      grpc::CallbackServerContext* context, v1::SkeletonizeResponse* response) override;
+  grpc::ServerBidiReactor<v1::SkeletonizeRequest, v1::SkeletonizeEvent>* SkeletonizeStream(
+      grpc::CallbackServerContext* context) override;
+  grpc::ServerUnaryReactor* GetServerInfo(grpc::CallbackServerContext* context,
+                                          const v1::GetServerInfoRequest* request,
+                                          v1::ServerInfo* response) override;
+
+  // WaitForCalls blocks until every Skeletonize* call has finished (OnDone).
+  void WaitForCalls();
+
+  // For the reactors.
+  std::shared_ptr<Job> NewJob();
+  WorkerPool* pool() const { return pool_; }
+  void CallStarted();
+  void CallDone();
+
+ private:
+  const ServerOptions options_;
+  WorkerPool* const pool_;
+  MemoryBudget* const budget_;
+  std::atomic<std::uint64_t> next_job_{1};
+  std::mutex mu_;
+  std::condition_variable calls_cv_;
+  int calls_ ABSL_GUARDED_BY(mu_) = 0;
+};
+
+}  // namespace ogskel::server

@@ -1,0 +1,122 @@
+#include "worker_pool.h"
+
+#include <algorithm>
+
+#include "absl/strings/str_format.h"
+
+namespace ogskel::server {
+
+WorkerPool::WorkerPool(int workers, int queue_depth) : queue_depth_(std::max(0, queue_depth)) {
+  const int n = std::max(1, workers);
+  threads_.reserve(n);
+  for (int i = 0; i < n; ++i) threads_.emplace_back([this] { WorkerLoop(); });
+}
+
+WorkerPool::~WorkerPool() { Shutdown(); }
+
+absl::Status WorkerPool::FullErrorLocked() const {
+  return absl::ResourceExhaustedError(absl::StrFormat(
+      "server busy: %d jobs running and %d queued, the queue is full (--workers=%d, "
+      "--queue-depth=%d); retry in a few seconds, with backoff",
+      running_, queue_.size(), threads_.size(), queue_depth_));
+}
+
+absl::Status WorkerPool::CheckCapacity() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (stopping_) return absl::UnavailableError("server is shutting down");
+  if (running_ + queue_.size() >= threads_.size() + queue_depth_) return FullErrorLocked();
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::uint32_t> WorkerPool::Submit(std::shared_ptr<PoolTask> task) {
+  std::uint32_t ahead;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_) return absl::UnavailableError("server is shutting down");
+    if (running_ + queue_.size() >= threads_.size() + queue_depth_) return FullErrorLocked();
+    ahead = static_cast<std::uint32_t>(queue_.size());
+    queue_.push_back(std::move(task));
+  }
+  cv_.notify_one();
+  return ahead;
+}
+
+bool WorkerPool::Remove(const PoolTask* task) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = std::find_if(queue_.begin(), queue_.end(),
+                         [task](const std::shared_ptr<PoolTask>& t) { return t.get() == task; });
+  if (it == queue_.end()) return false;
+  queue_.erase(it);
+  return true;
+}
+
+void WorkerPool::Shutdown() {
+  std::deque<std::shared_ptr<PoolTask>> dropped;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_ && threads_.empty()) return;
+    stopping_ = true;
+    dropped.swap(queue_);
+  }
+  cv_.notify_all();
+  for (auto& t : dropped) t->Drop(absl::UnavailableError("server is shutting down"));
+  for (std::thread& t : threads_) {
+    if (t.joinable()) t.join();
+  }
+}
+
+std::uint32_t WorkerPool::queued() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return static_cast<std::uint32_t>(queue_.size());
+}
+
+std::uint32_t WorkerPool::running() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return running_;
+}
+
+void WorkerPool::WorkerLoop() {
+  for (;;) {
+    std::shared_ptr<PoolTask> task;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait(lock, [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+        return stopping_ || !queue_.empty();
+      });
+      if (queue_.empty()) return;  // stopping
+      task = std::move(queue_.front());
+      queue_.pop_front();
+      ++running_;
+    }
+    task->Run();
+    task.reset();
+    std::lock_guard<std::mutex> lock(mu_);
+    --running_;
+  }
+}
+
+bool MemoryBudget::TryReserve(std::uint64_t bytes) {
+  std::uint64_t used = used_.load(std::memory_order_relaxed);
+  do {
+    if (bytes > limit_ || used > limit_ - bytes) return false;
+  } while (!used_.compare_exchange_weak(used, used + bytes, std::memory_order_relaxed));
+  return true;
+}
+
+void MemoryBudget::Release(std::uint64_t bytes) {
+  used_.fetch_sub(bytes, std::memory_order_relaxed);
+}
+
+bool Reservation::Grow(std::uint64_t total) {
+  if (total <= bytes_) return true;
+  if (!budget_->TryReserve(total - bytes_)) return false;
+  bytes_ = total;
+  return true;
+}
+
+void Reservation::Reset() {
+  if (bytes_ > 0) budget_->Release(bytes_);
+  bytes_ = 0;
+}
+
+}  // namespace ogskel::server

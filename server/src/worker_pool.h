@@ -1,0 +1,112 @@
+// worker_pool.h: a fixed set of worker threads with a bounded FIFO queue.
+// Knows nothing of gRPC or skeletons: it runs PoolTasks.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+
+namespace ogskel::server {
+
+// PoolTask is one unit of work. Exactly one of Run() (on a worker thread) or
+// Drop() (never started: removed from the queue or the pool shut down) is
+// called, exactly once.
+class PoolTask {
+ public:
+  virtual ~PoolTask() = default;
+  virtual void Run() = 0;
+  virtual void Drop(const absl::Status& why) = 0;
+};
+
+// WorkerPool runs tasks on `workers` threads. At most `workers + queue_depth`
+// tasks are admitted (running or waiting) at a time; Submit refuses more at
+// once. Thread-safe.
+class WorkerPool {
+ public:
+  WorkerPool(int workers, int queue_depth);
+  ~WorkerPool();  // Shutdown()
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  // Submit queues `task`. Returns the number of tasks queued ahead of it, or
+  // ResourceExhausted when the queue is full (with a retry hint),
+  // Unavailable after Shutdown().
+  absl::StatusOr<std::uint32_t> Submit(std::shared_ptr<PoolTask> task);
+
+  // Full returns ResourceExhausted (the same error Submit would give) when a
+  // task submitted now would be refused; a hint only, nothing is reserved.
+  absl::Status CheckCapacity() const;
+
+  // Remove takes `task` out of the queue if it is still waiting; true when it
+  // was removed (the caller then owns calling Drop()), false when it already
+  // runs, ran, or was never queued.
+  bool Remove(const PoolTask* task);
+
+  // Shutdown drops the queued tasks with Unavailable, waits for the running
+  // ones to return and joins the threads. Idempotent.
+  void Shutdown();
+
+  int workers() const { return static_cast<int>(threads_.size()); }
+  int queue_depth() const { return queue_depth_; }
+  std::uint32_t queued() const;
+  std::uint32_t running() const;
+
+ private:
+  void WorkerLoop();
+  absl::Status FullErrorLocked() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+
+  const int queue_depth_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<std::shared_ptr<PoolTask>> queue_ ABSL_GUARDED_BY(mu_);
+  std::uint32_t running_ ABSL_GUARDED_BY(mu_) = 0;
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
+  std::vector<std::thread> threads_;
+};
+
+// MemoryBudget counts bytes held by all jobs against a fixed limit.
+// Thread-safe (lock-free).
+class MemoryBudget {
+ public:
+  explicit MemoryBudget(std::uint64_t limit) : limit_(limit) {}
+  // TryReserve adds `bytes` when they fit; false (and nothing reserved) if not.
+  bool TryReserve(std::uint64_t bytes);
+  void Release(std::uint64_t bytes);
+  std::uint64_t used() const { return used_.load(std::memory_order_relaxed); }
+  std::uint64_t limit() const { return limit_; }
+
+ private:
+  const std::uint64_t limit_;
+  std::atomic<std::uint64_t> used_{0};
+};
+
+// Reservation is the part of a MemoryBudget one job holds; released on
+// destruction or Reset().
+class Reservation {
+ public:
+  explicit Reservation(MemoryBudget* budget) : budget_(budget) {}
+  ~Reservation() { Reset(); }
+  Reservation(const Reservation&) = delete;
+  Reservation& operator=(const Reservation&) = delete;
+
+  // Grow makes the reservation at least `total` bytes; false if the budget
+  // cannot give the difference (the reservation is then unchanged).
+  bool Grow(std::uint64_t total);
+  void Reset();
+  std::uint64_t bytes() const { return bytes_; }
+
+ private:
+  MemoryBudget* budget_;
+  std::uint64_t bytes_ = 0;
+};
+
+}  // namespace ogskel::server
