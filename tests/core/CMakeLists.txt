@@ -1,3 +1,16 @@
+# core_tests: unit and property tests of ogskel_core, one file per concept.
+# topology_test.cpp (end-to-end topology) is written separately and joins the
+# binary when present.
+set(OGSKEL_CORE_TEST_SOURCES
+  point_cloud_test.cpp
+  octree_test.cpp
+  octree_graph_test.cpp
+  reduction_test.cpp
+  outlier_filter_test.cpp
+  skeletonize_api_test.cpp)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/topology_test.cpp)
+  list(APPEND OGSKEL_CORE_TEST_SOURCES topology_test.cpp)
+endif()
 ogskel_test(core_tests
-  SOURCES point_cloud_test.cpp
-  LIBS ogskel_core)
+  SOURCES ${OGSKEL_CORE_TEST_SOURCES}
+  LIBS ogskel_core ogskel_synthetic)
