@@ -1,1 +1,7 @@
-# benchmarks: see bench/README
+# Benchmarks. `ogskel_bench` runs one case per process and prints one JSON (or
+# TSV) line; bench/run.sh drives it, the CLI and the renderer and writes
+# bench/out/results.md. See bench/RESULTS.md.
+add_executable(ogskel_bench ogskel_bench.cpp)
+target_link_libraries(ogskel_bench PRIVATE ogskel_core ogskel_formats ogskel_synthetic
+                      absl::status absl::statusor)
+ogskel_warnings(ogskel_bench)
