@@ -170,6 +170,20 @@ absl::StatusOr<std::vector<CellMoments>> ComputeLeafMoments(const Octree& tree,
   return moments;
 }
 
+namespace {
+
+// The floor on d in Eq. 2.2, from the smaller of the two cells: a floor from
+// the larger one would let a big, sparsely filled cell (a few points of a
+// branch tip in a cell that is mostly empty space) connect to anything it
+// touches, however far its centroid is from the neighbour's. With the floor
+// from the smaller width w, the criterion bounds |O2 - O1| by about 1.15 w.
+double FloorFor(const OctreeGraph& graph, const FaceAdjacency& e, double degenerate_floor) {
+  const double f = degenerate_floor * std::min(graph.cell_width[e.from], graph.cell_width[e.to]);
+  return f * f;
+}
+
+}  // namespace
+
 absl::StatusOr<OctreeGraph> BuildOctreeGraph(const Octree& tree, PointCloudView cloud,
                                              const GraphOptions& options,
                                              RunControl* control) {
@@ -194,16 +208,14 @@ absl::StatusOr<OctreeGraph> BuildOctreeGraph(const Octree& tree, PointCloudView 
     const FaceAdjacency& e = candidates[k];
     const ConnectionTerms t =
         ComputeConnectionTerms(graph.moments[e.from], graph.moments[e.to], LabelAxis(e.label));
-    const double f1 = options.degenerate_floor * graph.cell_width[e.from];
-    const double f2 = options.degenerate_floor * graph.cell_width[e.to];
-    if (ConnectionCriterion(t, f1 * f1, f2 * f2)) graph.edges.push_back(e);
+    const double f = FloorFor(graph, e, options.degenerate_floor);
+    if (ConnectionCriterion(t, f, f)) graph.edges.push_back(e);
   }
   if (options.diagonal_edges) {
     for (const FaceAdjacency& e : DiagonalAdjacentLeaves(tree)) {
       const ConnectionTerms t = ComputeConnectionTerms(graph.moments[e.from], graph.moments[e.to], 0);
-      const double f1 = options.degenerate_floor * graph.cell_width[e.from];
-      const double f2 = options.degenerate_floor * graph.cell_width[e.to];
-      if (ConnectionCriterion(t, f1 * f1, f2 * f2)) graph.diagonal_edges.push_back(e);
+      const double f = FloorFor(graph, e, options.degenerate_floor);
+      if (ConnectionCriterion(t, f, f)) graph.diagonal_edges.push_back(e);
     }
   }
   return graph;

@@ -142,6 +142,60 @@ Work DropSmallComponents(const Work& w, double fraction) {
   return Remap(w, target, std::vector<char>(w.size(), 1));
 }
 
+// Removes edges much longer than the nodes they join are wide, as long as
+// their ends stay connected without them. A leaf that holds a few points of
+// two separate surfaces (two twig tips in one large, mostly empty cell) joins
+// pieces that are far apart; such an edge closes a cycle the shape does not
+// have. Longest first; an edge that is a bridge of the graph is kept.
+Work RemoveLongCycleEdges(Work w, double factor) {
+  std::vector<double> own(w.size());
+  for (std::uint32_t v = 0; v < w.size(); ++v) own[v] = NodeSize(w.moments[v]);
+  std::vector<std::pair<double, std::size_t>> long_edges;
+  for (std::size_t i = 0; i < w.edges.size(); ++i) {
+    const auto [a, b] = w.edges[i];
+    const double length = geometry::Distance(w.moments[a].mean, w.moments[b].mean);
+    if (length > factor * (own[a] + own[b])) long_edges.push_back({-length, i});
+  }
+  if (long_edges.empty()) return w;
+  std::sort(long_edges.begin(), long_edges.end());
+  std::vector<char> removed(w.edges.size(), 0);
+  std::vector<std::vector<std::pair<std::uint32_t, std::size_t>>> adj(w.size());
+  for (std::size_t i = 0; i < w.edges.size(); ++i) {
+    adj[w.edges[i][0]].push_back({w.edges[i][1], i});
+    adj[w.edges[i][1]].push_back({w.edges[i][0], i});
+  }
+  std::vector<std::uint32_t> seen(w.size(), 0), stack;
+  std::uint32_t stamp = 0;
+  for (const auto& [neg_length, i] : long_edges) {
+    const auto [a, b] = w.edges[i];
+    removed[i] = 1;
+    ++stamp;
+    stack.assign(1, a);
+    seen[a] = stamp;
+    bool connected = false;
+    while (!stack.empty() && !connected) {
+      const std::uint32_t v = stack.back();
+      stack.pop_back();
+      for (const auto& [n, e] : adj[v]) {
+        if (removed[e] || seen[n] == stamp) continue;
+        if (n == b) {
+          connected = true;
+          break;
+        }
+        seen[n] = stamp;
+        stack.push_back(n);
+      }
+    }
+    if (!connected) removed[i] = 0;  // a bridge: the shape needs it
+  }
+  std::vector<std::array<std::uint32_t, 2>> kept;
+  for (std::size_t i = 0; i < w.edges.size(); ++i) {
+    if (!removed[i]) kept.push_back(w.edges[i]);
+  }
+  w.edges = std::move(kept);
+  return w;
+}
+
 // Collapses cycles whose perimeter is below `factor` times the local node
 // size. Such loops appear where a slab (or the E/V reduction) leaves a
 // cross-section in two pieces; a real handle of a tube-like shape is several
@@ -217,11 +271,16 @@ absl::StatusOr<Work> CollapseSmallLoops(Work w, double factor, RunControl* contr
 }
 
 // Removes terminal branches shorter than `factor` times the size of the
-// junction they hang from, until none is left. Their points are labelled with
+// junction they hang from, or holding less than `min_weight_fraction` of the
+// mean node weight, until none is left. Their points are labelled with
 // the junction but do not move it.
-absl::StatusOr<Work> RemoveSpurs(Work w, double factor, RunControl* control) {
+absl::StatusOr<Work> RemoveSpurs(Work w, double factor, double min_weight_fraction,
+                                 RunControl* control) {
   for (int round = 0; round < 256; ++round) {
     if (control && control->cancelled()) return Cancelled();
+    double mean_weight = 0;
+    for (double x : w.weight) mean_weight += x;
+    mean_weight /= std::max<std::size_t>(1, w.size());
     const auto adj = Adjacency(w);
     std::vector<std::uint32_t> target(w.size());
     std::iota(target.begin(), target.end(), 0u);
@@ -242,7 +301,11 @@ absl::StatusOr<Work> RemoveSpurs(Work w, double factor, RunControl* control) {
       }
       if (adj[cur].size() < 3) continue;  // a bare path: no junction to hang from
       if (target[cur] != cur) continue;   // the junction itself goes this round
-      if (length >= factor * w.scale[cur]) continue;
+      double weight = 0;
+      for (std::uint32_t v : path) weight += w.weight[v];
+      // Short, or nearly empty: a branch of a few stray points near the
+      // surface holds a tiny fraction of what a piece of a real branch holds.
+      if (length >= factor * w.scale[cur] && weight >= min_weight_fraction * mean_weight) continue;
       bool taken = false;
       for (std::uint32_t v : path) taken |= target[v] != v;
       if (taken) continue;
@@ -382,6 +445,7 @@ absl::StatusOr<Skeleton> RefineSkeleton(PointCloudView cloud, const Octree& tree
   w.absorbed.assign(w.size(), 0);
 
   if (!options.raw) {
+    if (options.long_edge_factor > 0) w = RemoveLongCycleEdges(std::move(w), options.long_edge_factor);
     if (options.min_component_fraction > 0) w = DropSmallComponents(w, options.min_component_fraction);
     if (control) control->Report(Phase::kRefine, 0.1);
     if (options.loop_collapse > 0) {
@@ -391,7 +455,7 @@ absl::StatusOr<Skeleton> RefineSkeleton(PointCloudView cloud, const Octree& tree
     }
     if (control) control->Report(Phase::kRefine, 0.3);
     if (options.spur_length > 0) {
-      auto pruned = RemoveSpurs(std::move(w), options.spur_length, control);
+      auto pruned = RemoveSpurs(std::move(w), options.spur_length, options.spur_min_weight, control);
       if (!pruned.ok()) return pruned.status();
       w = *std::move(pruned);
     }

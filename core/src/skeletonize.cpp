@@ -41,8 +41,11 @@ absl::Status ValidateOptions(const SkeletonizeOptions& o) {
   };
   if (auto s = range("degenerate_floor", o.degenerate_floor, 0, 1); !s.ok()) return s;
   if (auto s = range("slab_width", o.slab_width, 0.25, 100); !s.ok()) return s;
+  if (auto s = range("local_slab_width", o.local_slab_width, 0, 100); !s.ok()) return s;
   if (auto s = range("spur_length", o.spur_length, 0, 1e6); !s.ok()) return s;
+  if (auto s = range("spur_min_weight", o.spur_min_weight, 0, 1); !s.ok()) return s;
   if (auto s = range("min_component_fraction", o.min_component_fraction, 0, 1); !s.ok()) return s;
+  if (auto s = range("long_edge_factor", o.long_edge_factor, 0, 1e6); !s.ok()) return s;
   if (auto s = range("loop_collapse", o.loop_collapse, 0, 1e6); !s.ok()) return s;
   if (o.smoothing_iterations < 0 || o.smoothing_iterations > 1000) {
     return absl::InvalidArgumentError(absl::StrCat(
@@ -128,7 +131,10 @@ absl::StatusOr<Skeleton> skeletonize(PointCloudView cloud, const SkeletonizeOpti
   if (paper_reduction) {
     reduced = ReduceGraph(*graph, ReductionOptions{}, control);
   } else {
-    reduced = ReduceBySlabs(*graph, SlabOptions{options.slab_width}, control);
+    SlabOptions slab_options;
+    slab_options.slab_width = options.slab_width;
+    slab_options.local_slab_width = options.local_slab_width;
+    reduced = ReduceBySlabs(*graph, slab_options, control);
   }
   if (!reduced.ok()) return reduced.status();
   stats.reduced_vertices = reduced->moments.size();

@@ -6,6 +6,7 @@
 #include <queue>
 
 #include "absl/status/status.h"
+#include "geometry.h"
 
 namespace ogskel {
 namespace {
@@ -47,12 +48,14 @@ void Dijkstra(const std::vector<std::vector<Neighbor>>& adj, std::uint32_t sourc
 }  // namespace
 
 absl::StatusOr<GeodesicField> ComputeGeodesicField(const OctreeGraph& graph,
+                                                   const std::vector<double>* scale,
                                                    RunControl* control) {
   const std::size_t n = graph.moments.size();
   std::vector<std::vector<Neighbor>> adj(n);
   for (const auto* list : {&graph.edges, &graph.diagonal_edges}) {
     for (const FaceAdjacency& e : *list) {
-      const double len = Distance(graph.moments[e.from].mean, graph.moments[e.to].mean);
+      double len = Distance(graph.moments[e.from].mean, graph.moments[e.to].mean);
+      if (scale != nullptr) len /= std::max(1e-300, 0.5 * ((*scale)[e.from] + (*scale)[e.to]));
       adj[e.from].push_back({e.to, len});
       adj[e.to].push_back({e.from, len});
     }
@@ -103,18 +106,12 @@ absl::StatusOr<GeodesicField> ComputeGeodesicField(const OctreeGraph& graph,
   return field;
 }
 
-absl::StatusOr<ReducedGraph> ReduceBySlabs(const OctreeGraph& graph, const SlabOptions& options,
-                                           RunControl* control) {
+namespace {
+
+// The connected pieces of each slab become the reduced vertices; two pieces
+// are joined when an edge of the graph joins them.
+ReducedGraph PiecesOfSlabs(const OctreeGraph& graph, const std::vector<std::int64_t>& slab_of) {
   const std::size_t n = graph.moments.size();
-  auto field = ComputeGeodesicField(graph, control);
-  if (!field.ok()) return field.status();
-
-  const double slab = options.slab_width * field->median_width;
-  std::vector<std::int64_t> slab_of(n);
-  for (std::uint32_t v = 0; v < n; ++v) {
-    slab_of[v] = static_cast<std::int64_t>(std::floor(field->distance[v] / slab));
-  }
-
   // Connected pieces of each slab: union of edges inside one slab.
   std::vector<std::uint32_t> parent(n);
   for (std::uint32_t v = 0; v < n; ++v) parent[v] = v;
@@ -129,10 +126,6 @@ absl::StatusOr<ReducedGraph> ReduceBySlabs(const OctreeGraph& graph, const SlabO
       if (a != b) parent[std::max(a, b)] = std::min(a, b);  // smaller id: deterministic
     }
   }
-  if (control && control->cancelled()) {
-    return absl::CancelledError("skeletonize cancelled while cutting geodesic slabs");
-  }
-
   ReducedGraph out;
   std::vector<std::uint32_t> index(n, std::numeric_limits<std::uint32_t>::max());
   out.vertex_of_input.resize(n);
@@ -156,6 +149,56 @@ absl::StatusOr<ReducedGraph> ReduceBySlabs(const OctreeGraph& graph, const SlabO
   }
   std::sort(out.edges.begin(), out.edges.end());
   out.edges.erase(std::unique(out.edges.begin(), out.edges.end()), out.edges.end());
+  return out;
+}
+
+// RMS distance of a piece's points from its centroid, leaving out the
+// direction of least spread: about the branch radius for a slab piece.
+double SpreadAcross(const CellMoments& m) {
+  const auto eig = geometry::SymmetricEigen(m.cov);
+  return std::sqrt(std::max(0.0, eig.values[1] + eig.values[2]));
+}
+
+std::vector<std::int64_t> SlabIndex(const std::vector<double>& distance, double slab) {
+  std::vector<std::int64_t> slab_of(distance.size());
+  for (std::size_t v = 0; v < distance.size(); ++v) {
+    slab_of[v] = static_cast<std::int64_t>(std::floor(distance[v] / slab));
+  }
+  return slab_of;
+}
+
+}  // namespace
+
+absl::StatusOr<ReducedGraph> ReduceBySlabs(const OctreeGraph& graph, const SlabOptions& options,
+                                           RunControl* control) {
+  auto field = ComputeGeodesicField(graph, nullptr, control);
+  if (!field.ok()) return field.status();
+  ReducedGraph pieces =
+      PiecesOfSlabs(graph, SlabIndex(field->distance, options.slab_width * field->median_width));
+  if (control && control->cancelled()) {
+    return absl::CancelledError("skeletonize cancelled while cutting geodesic slabs");
+  }
+  if (options.local_slab_width <= 0) return pieces;
+
+  // Second pass: measure geodesic distance in units of the local branch
+  // radius (the spread of each first-pass piece), so that thin branches get
+  // thin slabs and short twigs are cut off from the piece they leave.
+  std::vector<double> scale(graph.moments.size());
+  std::vector<double> piece_scale(pieces.moments.size());
+  for (std::size_t p = 0; p < pieces.moments.size(); ++p) {
+    piece_scale[p] = SpreadAcross(pieces.moments[p]);
+  }
+  const double fallback = field->median_width;
+  for (std::size_t v = 0; v < scale.size(); ++v) {
+    const double s = piece_scale[pieces.vertex_of_input[v]];
+    scale[v] = s > 0 ? s : fallback;
+  }
+  auto local = ComputeGeodesicField(graph, &scale, control);
+  if (!local.ok()) return local.status();
+  ReducedGraph out = PiecesOfSlabs(graph, SlabIndex(local->distance, options.local_slab_width));
+  if (control && control->cancelled()) {
+    return absl::CancelledError("skeletonize cancelled while cutting geodesic slabs");
+  }
   return out;
 }
 

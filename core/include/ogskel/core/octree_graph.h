@@ -49,9 +49,10 @@ ConnectionTerms ComputeConnectionTerms(const CellMoments& a, const CellMoments& 
                                        int fallback_axis);
 
 // Eq. 2.2: connect iff d12 / 16 <= min(d1, d2). Each of d1, d2 is first raised
-// to its floor (see SkeletonizeOptions::degenerate_floor), so that a cell with
-// one point or a flat patch perpendicular to u (d = 0) can still connect when
-// its points lie close to the neighbour's.
+// to its floor (BuildOctreeGraph uses (degenerate_floor * the smaller cell
+// width)^2, see SkeletonizeOptions::degenerate_floor), so that a cell with one
+// point or a flat patch perpendicular to u (d = 0) can still connect when its
+// points lie close to the neighbour's.
 bool ConnectionCriterion(const ConnectionTerms& terms, double floor1, double floor2);
 
 // A candidate edge between two face-adjacent leaves. `label` points from

@@ -41,6 +41,10 @@ struct SkeletonizeOptions {
   // (see SlabOptions). Valid: 0.25 .. 100.
   double slab_width = 5.0;
 
+  // Second slab pass for kGeodesicSlabs, in local branch radii (see
+  // SlabOptions::local_slab_width); 0 disables. Valid: 0 .. 100.
+  double local_slab_width = 2.0;
+
   // The paper's plain output only: no re-centring, clean-up or smoothing.
   // Radii and labels are still computed when asked for.
   bool raw = false;
@@ -63,11 +67,21 @@ struct SkeletonizeOptions {
   // spur_length times the radius at the junction they hang from, repeated until
   // none is left. 0 disables. Ignored when raw.
   double spur_length = 1.5;
+  // Also remove terminal branches holding less than this fraction of the mean
+  // node weight, whatever their length (a few stray points near the surface).
+  // Valid: 0 .. 1.
+  double spur_min_weight = 0.05;
 
   // Beyond the paper: remove connected components holding less than this
   // fraction of the points (stray points in the air). 0 disables. Ignored when
   // raw. Valid: 0 .. 1.
   double min_component_fraction = 0.02;
+
+  // Beyond the paper: remove edges longer than long_edge_factor times the sum
+  // of the spreads of the two nodes they join, when that leaves their ends
+  // connected (a leaf straddling two separate surfaces joins far-apart
+  // pieces). 0 disables. Ignored when raw.
+  double long_edge_factor = 2.0;
 
   // Beyond the paper: collapse cycles of the reduced graph whose perimeter is
   // below loop_collapse times the mean radius of their nodes; such tiny loops

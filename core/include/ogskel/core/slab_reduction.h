@@ -35,6 +35,10 @@ struct SlabOptions {
   // widths to 71% at 5; the refinement step then cuts each branch piece back
   // into nodes one leaf width apart. Valid: > 0.
   double slab_width = 5.0;
+  // Second pass, in units of the local branch radius (0 disables): slabs of
+  // geodesic distance measured with each edge divided by the radius of the
+  // first-pass piece it lies in. Valid: >= 0.
+  double local_slab_width = 0;
 };
 
 // Geodesic distance along the octree graph (edge length = distance between
@@ -44,7 +48,11 @@ struct GeodesicField {
   std::vector<double> distance;  // per vertex
   double median_width = 1;       // point-weighted median leaf width
 };
-absl::StatusOr<GeodesicField> ComputeGeodesicField(const OctreeGraph& graph, RunControl* control);
+// With `scale` (per vertex), an edge's length is divided by the mean scale
+// of its ends.
+absl::StatusOr<GeodesicField> ComputeGeodesicField(const OctreeGraph& graph,
+                                                   const std::vector<double>* scale,
+                                                   RunControl* control);
 
 // ReduceBySlabs: cost two Dijkstra runs per component, O(E log V).
 // Deterministic (ties by vertex id).
