@@ -3,6 +3,7 @@
 // and bounded polling only where the server gives no signal.
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <condition_variable>
 #include <cstring>
 #include <future>
@@ -107,7 +108,12 @@ struct Gate {
 
 class ServerTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() { ASSERT_TRUE(ConfigureLogging("warn", "text").ok()); }
+  // OGSKEL_TEST_LOG_LEVEL / OGSKEL_TEST_LOG_FORMAT show the server's log.
+  static void SetUpTestSuite() {
+    const char* level = std::getenv("OGSKEL_TEST_LOG_LEVEL");
+    const char* format = std::getenv("OGSKEL_TEST_LOG_FORMAT");
+    ASSERT_TRUE(ConfigureLogging(level ? level : "off", format ? format : "text").ok());
+  }
 
   void StartServer(ServerOptions options = {}) {
     options.address = "127.0.0.1:0";
@@ -424,8 +430,11 @@ TEST_F(ServerTest, FullQueueIsResourceExhaustedAtOnce) {
   EXPECT_EQ(event.accepted().queue_position(), 0u);
 
   // The third finds the queue full.
-  const CallResult refused = Call(Messages(small_, 500, OptionsMessage()));
+  grpc::ClientContext refused_ctx;
+  SetDeadline(&refused_ctx, std::chrono::seconds(60));
+  const CallResult refused = Call(Messages(small_, 500, OptionsMessage()), &refused_ctx);
   EXPECT_EQ(refused.status.error_code(), grpc::RESOURCE_EXHAUSTED);
+  EXPECT_EQ(refused_ctx.GetServerTrailingMetadata().count("grpc-retry-pushback-ms"), 1u);
   EXPECT_THAT(refused.status.error_message(), HasSubstr("queue is full"));
   EXPECT_THAT(refused.status.error_message(), HasSubstr("retry"));
   const v1::ServerInfo info = Info();
