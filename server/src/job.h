@@ -49,6 +49,11 @@ class Job final : public PoolTask {
   // with Cancelled (or DeadlineExceeded when the deadline has passed).
   void Cancel() { control_.Cancel(); }
 
+  // ReleasePoints frees the buffered points and their memory budget at once
+  // (for a failed upload; a run releases them itself when it ends). Not
+  // concurrently with Add().
+  void ReleasePoints() { Release(); }
+
   void Run() override;
   void Drop(const absl::Status& why) override;
 

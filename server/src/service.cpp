@@ -177,13 +177,13 @@ class SkeletonizeReactor final : public grpc::ServerReadReactor<SkeletonizeReque
 
   void OnReadDone(bool ok) override {
     if (!ok) {
-      if (absl::Status s = core_.EndOfStream(); !s.ok()) return FinishOnce(s);
+      if (absl::Status s = core_.EndOfStream(); !s.ok()) return FailUpload(s);
       absl::StatusOr<std::uint32_t> position =
           core_.Submit([this](absl::StatusOr<Skeleton> r) { OnJobDone(std::move(r)); }, nullptr);
-      if (!position.ok()) FinishOnce(position.status());
+      if (!position.ok()) FailUpload(position.status());
       return;  // the job finishes the call
     }
-    if (absl::Status s = core_.OnMessage(request_); !s.ok()) return FinishOnce(s);
+    if (absl::Status s = core_.OnMessage(request_); !s.ok()) return FailUpload(s);
     StartRead(&request_);
   }
 
@@ -211,6 +211,14 @@ class SkeletonizeReactor final : public grpc::ServerReadReactor<SkeletonizeReque
     if (core_.BeginFinish(status)) Finish(v1::ToGrpcStatus(status));
   }
 
+  // FailUpload ends a call whose job was never submitted, from a read
+  // reaction (so no Add() runs concurrently): the budget is freed before the
+  // client sees the error, not only when the reactor is deleted.
+  void FailUpload(const absl::Status& status) {
+    core_.job().ReleasePoints();
+    FinishOnce(status);
+  }
+
   CallCore core_;
   v1::SkeletonizeResponse* const response_;
   SkeletonizeRequest request_;
@@ -229,7 +237,7 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
 
   void OnReadDone(bool ok) override {
     if (!ok) {
-      if (absl::Status s = core_.EndOfStream(); !s.ok()) return FinishOnce(s);
+      if (absl::Status s = core_.EndOfStream(); !s.ok()) return FailUpload(s);
       absl::Status error;
       {
         // Held across Submit so that `accepted` is queued before any event of
@@ -247,11 +255,11 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
           error = position.status();
         }
       }
-      if (!error.ok()) return FinishOnce(error);  // nothing was written yet
+      if (!error.ok()) return FailUpload(error);  // nothing was written yet
       Pump();
       return;
     }
-    if (absl::Status s = core_.OnMessage(request_); !s.ok()) return FinishOnce(s);
+    if (absl::Status s = core_.OnMessage(request_); !s.ok()) return FailUpload(s);
     StartRead(&request_);
   }
 
@@ -351,6 +359,14 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
 
   void FinishOnce(const absl::Status& status) {
     if (core_.BeginFinish(status)) Finish(v1::ToGrpcStatus(status));
+  }
+
+  // FailUpload ends a call whose job was never submitted, from a read
+  // reaction (so no Add() runs concurrently): the budget is freed before the
+  // client sees the error, not only when the reactor is deleted.
+  void FailUpload(const absl::Status& status) {
+    core_.job().ReleasePoints();
+    FinishOnce(status);
   }
 
   CallCore core_;
