@@ -9,6 +9,7 @@
 #include <limits>
 #include <numeric>
 #include <queue>
+#include <tuple>
 
 #include "absl/status/status.h"
 #include "geometry.h"
@@ -193,6 +194,63 @@ Work RemoveLongCycleEdges(Work w, double factor) {
     if (!removed[i]) kept.push_back(w.edges[i]);
   }
   w.edges = std::move(kept);
+  return w;
+}
+
+// Joins components whose nearest leaves (by centroid) are at most `gap`
+// apart, closest pair first (Kruskal over candidate pairs from a uniform grid
+// of cell `gap`). Where Eq. 2.2 fails between two leaves that hold very
+// unequal pieces of a thin structure (a line crossing the corner of a small
+// leaf), or a scan has a narrow gap, the shape is still one piece.
+Work BridgeSmallGaps(Work w, const std::vector<Vec3>& leaf_centroid,
+                     const std::vector<std::uint32_t>& leaf_node, double gap) {
+  std::uint32_t count = 0;
+  const std::vector<std::uint32_t> comp = Components(w, &count);
+  if (count < 2 || !(gap > 0)) return w;
+  using Key = std::array<std::int64_t, 3>;
+  auto key_of = [&](const Vec3& p) {
+    return Key{static_cast<std::int64_t>(std::floor(p[0] / gap)),
+               static_cast<std::int64_t>(std::floor(p[1] / gap)),
+               static_cast<std::int64_t>(std::floor(p[2] / gap))};
+  };
+  std::vector<std::pair<Key, std::uint32_t>> grid;  // (cell, leaf)
+  for (std::uint32_t l = 0; l < leaf_node.size(); ++l) {
+    if (leaf_node[l] != kNone) grid.push_back({key_of(leaf_centroid[l]), l});
+  }
+  std::sort(grid.begin(), grid.end());
+  std::vector<std::tuple<double, std::uint32_t, std::uint32_t>> candidates;
+  for (const auto& [k, l] : grid) {
+    const std::uint32_t cl = comp[leaf_node[l]];
+    for (int dx = -1; dx <= 1; ++dx) {
+      for (int dy = -1; dy <= 1; ++dy) {
+        for (int dz = -1; dz <= 1; ++dz) {
+          const Key n{k[0] + dx, k[1] + dy, k[2] + dz};
+          auto it = std::lower_bound(grid.begin(), grid.end(), std::make_pair(n, 0u));
+          for (; it != grid.end() && it->first == n; ++it) {
+            const std::uint32_t m = it->second;
+            if (m <= l || comp[leaf_node[m]] == cl) continue;
+            const double d = geometry::Distance(leaf_centroid[l], leaf_centroid[m]);
+            if (d <= gap) candidates.push_back({d, leaf_node[l], leaf_node[m]});
+          }
+        }
+      }
+    }
+  }
+  std::sort(candidates.begin(), candidates.end());
+  std::vector<std::uint32_t> parent(count);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto find = [&](std::uint32_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  };
+  for (const auto& [d, a, b] : candidates) {
+    const std::uint32_t ca = find(comp[a]), cb = find(comp[b]);
+    if (ca == cb) continue;
+    parent[std::max(ca, cb)] = std::min(ca, cb);
+    w.edges.push_back({std::min(a, b), std::max(a, b)});
+  }
+  std::sort(w.edges.begin(), w.edges.end());
+  w.edges.erase(std::unique(w.edges.begin(), w.edges.end()), w.edges.end());
   return w;
 }
 
@@ -420,7 +478,7 @@ Placement FitAxis(PointCloudView cloud, const std::vector<std::uint32_t>& points
 }  // namespace
 
 absl::StatusOr<Skeleton> RefineSkeleton(PointCloudView cloud, const Octree& tree,
-                                        const ReducedGraph& reduced,
+                                        const OctreeGraph& graph, const ReducedGraph& reduced,
                                         const SkeletonizeOptions& options, RunControl* control) {
   Work w;
   w.moments = reduced.moments;
@@ -446,6 +504,16 @@ absl::StatusOr<Skeleton> RefineSkeleton(PointCloudView cloud, const Octree& tree
 
   if (!options.raw) {
     if (options.long_edge_factor > 0) w = RemoveLongCycleEdges(std::move(w), options.long_edge_factor);
+    if (options.bridge_gap > 0) {
+      std::vector<Vec3> leaf_centroid(graph.moments.size());
+      std::vector<std::uint32_t> leaf_node(graph.moments.size());
+      for (std::size_t l = 0; l < leaf_centroid.size(); ++l) {
+        leaf_centroid[l] = graph.moments[l].mean;
+        leaf_node[l] = w.of_reduced[reduced.vertex_of_input[l]];
+      }
+      w = BridgeSmallGaps(std::move(w), leaf_centroid, leaf_node,
+                          options.bridge_gap * MedianLeafWidth(tree));
+    }
     if (options.min_component_fraction > 0) w = DropSmallComponents(w, options.min_component_fraction);
     if (control) control->Report(Phase::kRefine, 0.1);
     if (options.loop_collapse > 0) {

@@ -4,13 +4,14 @@
 
 #include "absl/status/statusor.h"
 #include "ogskel/core/octree.h"
+#include "ogskel/core/octree_graph.h"
 #include "ogskel/core/reduction.h"
 #include "ogskel/core/skeletonize.h"
 
 namespace ogskel {
 
 absl::StatusOr<Skeleton> RefineSkeleton(PointCloudView cloud, const Octree& tree,
-                                        const ReducedGraph& reduced,
+                                        const OctreeGraph& graph, const ReducedGraph& reduced,
                                         const SkeletonizeOptions& options, RunControl* control);
 
 }  // namespace ogskel

@@ -45,6 +45,8 @@ absl::Status ValidateOptions(const SkeletonizeOptions& o) {
   if (auto s = range("spur_length", o.spur_length, 0, 1e6); !s.ok()) return s;
   if (auto s = range("spur_min_weight", o.spur_min_weight, 0, 1); !s.ok()) return s;
   if (auto s = range("min_component_fraction", o.min_component_fraction, 0, 1); !s.ok()) return s;
+  if (auto s = range("bridge_gap", o.bridge_gap, 0, 100); !s.ok()) return s;
+  if (auto s = range("node_spacing", o.node_spacing, 0, 1e6); !s.ok()) return s;
   if (auto s = range("long_edge_factor", o.long_edge_factor, 0, 1e6); !s.ok()) return s;
   if (auto s = range("loop_collapse", o.loop_collapse, 0, 1e6); !s.ok()) return s;
   if (o.smoothing_iterations < 0 || o.smoothing_iterations > 1000) {
@@ -145,7 +147,7 @@ absl::StatusOr<Skeleton> skeletonize(PointCloudView cloud, const SkeletonizeOpti
   if (control) control->Report(Phase::kReduce, 1);
 
   t = Clock::now();
-  auto skeleton = RefineSkeleton(work, *tree, *reduced, options, control);
+  auto skeleton = RefineSkeleton(work, *tree, *graph, *reduced, options, control);
   if (!skeleton.ok()) return skeleton.status();
   if (options.compute_labels && !kept_index.empty()) {
     std::vector<std::uint32_t> labels(cloud.size, Skeleton::kNoNode);

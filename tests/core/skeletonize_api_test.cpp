@@ -145,10 +145,6 @@ TEST(SkeletonizeApi, NodeSpacingOutOfRangeIsNamed) {
     SkeletonizeOptions o;
     o.node_spacing = v;
     const absl::Status s = ValidateOptions(o);
-    if (s.ok()) {
-      GTEST_SKIP() << "BUG: ValidateOptions accepts node_spacing = " << v
-                   << " (node_spacing is never range-checked)";
-    }
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
     EXPECT_THAT(s.message(), HasSubstr("node_spacing"));
   }
@@ -275,17 +271,7 @@ constexpr Mode kModes[] = {{"slabs", false, SkeletonizeOptions::Reduction::kGeod
                            {"ev", false, SkeletonizeOptions::Reduction::kEVPairs},
                            {"raw", true, SkeletonizeOptions::Reduction::kEVPairs}};
 
-// Known failure (see the BUG message): collinear input falls apart into
-// several components. Everything else is asserted; the component count is
-// collected and reported as a skip while the bug is there.
-constexpr char kLineBug[] =
-    "BUG: collinear points give several components: Eq. 2.2 rejects edges between "
-    "neighbouring leaves on the line when the pieces of the line they hold differ in "
-    "length (e.g. a depth-7 leaf with 39 points next to a depth-6 leaf with 60: "
-    "d12/16 = 3.04e-4 > d1 = 2.99e-4, floor 1.27e-4); the leaves themselves all touch. ";
-
 TEST(SkeletonizeApi, AxisAlignedCollinearPointsGiveAPath) {
-  std::string bugs;
   for (int axis = 0; axis < 3; ++axis) {
     std::array<double, 3> dir{0, 0, 0};
     dir[axis] = 1;
@@ -301,21 +287,25 @@ TEST(SkeletonizeApi, AxisAlignedCollinearPointsGiveAPath) {
       ASSERT_TRUE(r.ok()) << r.status();
       ExpectWellFormed(*r);
       const SkeletonTopology topo = ComputeTopology(*r);
-      if (topo.components != 1) bugs += where + ": " + std::to_string(topo.components) + " components; ";
+      // The paper's plain output keeps Eq. 2.2's verdicts: where a line
+      // crosses a small leaf's corner next to a larger leaf, the criterion
+      // fails and the raw skeleton has several pieces. The default pipeline
+      // bridges such gaps.
+      if (!m.raw) {
+        EXPECT_EQ(topo.components, 1u);
+      }
       EXPECT_EQ(topo.cycles, 0u);
       EXPECT_EQ(topo.junctions, 0u);
       EXPECT_GE(r->nodes.size(), 2u);
       ExpectOnLine(*r, origin, dir);
     }
   }
-  if (!bugs.empty()) GTEST_SKIP() << kLineBug << bugs;
 }
 
 TEST(SkeletonizeApi, DiagonalCollinearPointsGiveAPath) {
   // Default options (geodesic slabs with diagonal adjacency). A line along a
   // face diagonal and a generic line in 3-D.
   const std::array<std::array<double, 3>, 2> dirs = {{{1, 1, 0}, {0.3, -0.5, 0.2}}};
-  std::string bugs;
   for (const auto& dir : dirs) {
     const std::array<double, 3> origin{1, 2, 0};
     const Cloud cloud = LineCloud(origin, dir, 5);
@@ -329,9 +319,8 @@ TEST(SkeletonizeApi, DiagonalCollinearPointsGiveAPath) {
     const SkeletonTopology topo = ComputeTopology(*r);
     EXPECT_EQ(topo.cycles, 0u);
     EXPECT_EQ(topo.junctions, 0u);
-    if (topo.components != 1) bugs += where + ": " + std::to_string(topo.components) + " components; ";
+    EXPECT_EQ(topo.components, 1u);
   }
-  if (!bugs.empty()) GTEST_SKIP() << kLineBug << bugs;
 }
 
 TEST(SkeletonizeApi, DiagonalCollinearPointsInEveryModeAreValid) {

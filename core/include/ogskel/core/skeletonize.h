@@ -72,6 +72,12 @@ struct SkeletonizeOptions {
   // Valid: 0 .. 1.
   double spur_min_weight = 0.05;
 
+  // Beyond the paper: join components whose nearest nodes are at most
+  // bridge_gap point-weighted median leaf widths apart (Eq. 2.2 can fail
+  // between two leaves holding very unequal pieces of a thin structure, and
+  // scans have narrow gaps). 0 disables. Ignored when raw. Valid: 0 .. 100.
+  double bridge_gap = 2.0;
+
   // Beyond the paper: remove connected components holding less than this
   // fraction of the points (stray points in the air). 0 disables. Ignored when
   // raw. Valid: 0 .. 1.
