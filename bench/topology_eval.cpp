@@ -1,0 +1,92 @@
+// topology_eval: success rates of the default pipeline on synthetic scans.
+// For every shape x condition x seed it skeletonizes a scan and compares the
+// topology with the ground truth (one component; cycles and endpoints equal;
+// junctions equal except for genus2, where two branch points may merge).
+// Usage: topology_eval [--points N] [--seeds S] [--raw]
+// Prints a Markdown table (successes / seeds per cell) and a total line.
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "ogskel/core/skeletonize.h"
+#include "ogskel/synthetic/shapes.h"
+
+namespace {
+
+struct Condition {
+  const char* name;
+  void (*apply)(ogskel::synthetic::ScanOptions&);
+};
+
+const Condition kConditions[] = {
+    {"clean", [](ogskel::synthetic::ScanOptions&) {}},
+    {"noise 5%", [](ogskel::synthetic::ScanOptions& o) { o.noise = 0.05; }},
+    {"noise 15%", [](ogskel::synthetic::ScanOptions& o) { o.noise = 0.15; }},
+    {"outliers 2%", [](ogskel::synthetic::ScanOptions& o) { o.outliers = 0.02; }},
+    {"5 holes", [](ogskel::synthetic::ScanOptions& o) { o.holes = 5; }},
+    {"one-sided", [](ogskel::synthetic::ScanOptions& o) { o.one_sided = true; }},
+    {"density 5:1", [](ogskel::synthetic::ScanOptions& o) { o.density_gradient = 4; }},
+    {"rotated", [](ogskel::synthetic::ScanOptions& o) { o.random_rotation = true; }},
+    {"all at once", [](ogskel::synthetic::ScanOptions& o) {
+       o.one_sided = true;
+       o.noise = 0.05;
+       o.random_rotation = true;
+       o.outliers = 0.01;
+     }},
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::uint64_t points = 100000;
+  int seeds = 4;
+  bool raw = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--points") && i + 1 < argc) points = std::strtoull(argv[++i], nullptr, 10);
+    else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--raw")) raw = true;
+    else {
+      std::fprintf(stderr, "usage: topology_eval [--points N] [--seeds S] [--raw]\n");
+      return 2;
+    }
+  }
+  using ogskel::synthetic::Shape;
+  const Shape shapes[] = {Shape::kTube, Shape::kRing, Shape::kY, Shape::kGenus2, Shape::kTree};
+  std::printf("| condition |");
+  for (Shape s : shapes) std::printf(" %s |", std::string(ogskel::synthetic::ShapeName(s)).c_str());
+  std::printf("\n|---|");
+  for (std::size_t i = 0; i < std::size(shapes); ++i) std::printf("---|");
+  std::printf("\n");
+  int good_total = 0, runs = 0;
+  for (const Condition& c : kConditions) {
+    std::printf("| %s |", c.name);
+    for (Shape shape : shapes) {
+      int good = 0;
+      for (int seed = 1; seed <= seeds; ++seed) {
+        ogskel::synthetic::ScanOptions o;
+        o.points = points;
+        o.seed = std::uint64_t(seed);
+        c.apply(o);
+        const auto scan = ogskel::synthetic::GenerateScan(shape, o);
+        ogskel::SkeletonizeOptions so;
+        so.raw = raw;
+        auto sk = ogskel::skeletonize({scan.xyz.data(), scan.xyz.size() / 3}, so);
+        if (!sk.ok()) continue;
+        const auto t = ogskel::ComputeTopology(*sk);
+        const bool ok = t.components == 1 && int(t.cycles) == scan.truth.cycles &&
+                        int(t.endpoints) == scan.truth.endpoints &&
+                        (shape == Shape::kGenus2 || int(t.junctions) == scan.truth.junctions);
+        good += ok;
+      }
+      good_total += good;
+      runs += seeds;
+      std::printf(" %d/%d |", good, seeds);
+    }
+    std::printf("\n");
+  }
+  std::printf("\nTotal: %d of %d runs with the true topology (%.0f%%), %llu points per scan.\n",
+              good_total, runs, 100.0 * good_total / runs, static_cast<unsigned long long>(points));
+  return 0;
+}
