@@ -49,8 +49,8 @@ demo() {
   build build
   local out=out/demo
   mkdir -p "$out"
-  log "demo: generating a one-sided scan of a branching tree"
-  build/bin/ogskel generate tree -o "$out/tree.ply" --noise 0.01 --one-sided --seed 7
+  log "demo: generating a noisy scan of a branching tree with stray points"
+  build/bin/ogskel generate tree -o "$out/tree.ply" --points 200000 --noise 0.02 --outliers 0.01 --seed 1
   log "demo: skeletonizing"
   build/bin/ogskel skeletonize "$out/tree.ply" -o "$out/tree.skeleton.json"
   build/bin/ogskel render "$out/tree.ply" "$out/tree.skeleton.json" -o "$out/tree.png"
