@@ -43,6 +43,7 @@ if(OGSKEL_TSAN)
 endif()
 
 include(cmake/warnings.cmake)
+include(GNUInstallDirs)
 
 find_package(absl REQUIRED)
 find_package(Threads REQUIRED)
@@ -60,6 +61,19 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(client)
+
+# Installed package: `find_package(ogskel)` gives ogskel::core and, with the
+# service, ogskel::client (and the proto libraries it links).
+include(CMakePackageConfigHelpers)
+set(OGSKEL_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ogskel)
+install(EXPORT ogskelTargets NAMESPACE ogskel:: DESTINATION ${OGSKEL_CMAKE_DIR})
+configure_package_config_file(cmake/ogskelConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/ogskelConfig.cmake INSTALL_DESTINATION ${OGSKEL_CMAKE_DIR})
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ogskelConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ogskelConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/ogskelConfigVersion.cmake
+        DESTINATION ${OGSKEL_CMAKE_DIR})
 
 if(OGSKEL_BUILD_TESTS)
   enable_testing()

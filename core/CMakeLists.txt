@@ -19,3 +19,8 @@ target_include_directories(ogskel_core PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(ogskel_core PUBLIC absl::status absl::statusor)
 ogskel_warnings(ogskel_core)
+
+set_target_properties(ogskel_core PROPERTIES EXPORT_NAME core)
+install(TARGETS ogskel_core EXPORT ogskelTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

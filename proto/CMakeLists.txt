@@ -33,7 +33,7 @@ function(ogskel_grpc_generate target)
     list(APPEND srcs ${gen}/${base}.pb.cc ${gen}/${base}.grpc.pb.cc)
   endforeach()
   add_library(${target} STATIC ${srcs})
-  target_include_directories(${target} SYSTEM PUBLIC ${gen})
+  target_include_directories(${target} SYSTEM PUBLIC $<BUILD_INTERFACE:${gen}>)
   target_link_libraries(${target} PUBLIC protobuf::libprotobuf gRPC::grpc++)
   set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 endfunction()
@@ -41,11 +41,32 @@ endfunction()
 ogskel_grpc_generate(ogskel_proto
   ROOT ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOS ogskel/v1/skeletonizer.proto)
+# The standard gRPC health protocol (Debian's gRPC ships the service, not the
+# .proto): the client's health check and the server tests use it.
+ogskel_grpc_generate(ogskel_health_proto
+  ROOT ${CMAKE_CURRENT_SOURCE_DIR}
+  PROTOS grpc/health/v1/health.proto)
 
 add_library(ogskel_proto_convert STATIC
   ogskel/v1/convert.cpp
   ogskel/v1/status_mapping.cpp)
-target_include_directories(ogskel_proto_convert PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(ogskel_proto_convert PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_link_libraries(ogskel_proto_convert PUBLIC ogskel_proto ogskel_core
                       absl::status absl::statusor absl::strings absl::str_format)
 ogskel_warnings(ogskel_proto_convert)
+
+# Installed (see the top-level ogskelConfig.cmake): the generated headers and
+# the .protos beside them, the conversion headers, all under include/.
+set_target_properties(ogskel_proto PROPERTIES EXPORT_NAME proto)
+set_target_properties(ogskel_health_proto PROPERTIES EXPORT_NAME health_proto)
+set_target_properties(ogskel_proto_convert PROPERTIES EXPORT_NAME proto_convert)
+foreach(t ogskel_proto ogskel_health_proto ogskel_proto_convert)
+  target_include_directories(${t} INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+endforeach()
+install(TARGETS ogskel_proto ogskel_health_proto ogskel_proto_convert EXPORT ogskelTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/gen/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.pb.h")
+install(FILES ogskel/v1/skeletonizer.proto ogskel/v1/convert.h ogskel/v1/status_mapping.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ogskel/v1)

@@ -21,3 +21,4 @@ add_executable(ogskel-server main.cpp)
 target_link_libraries(ogskel-server PRIVATE ogskel_server_lib
   absl::flags absl::flags_parse absl::flags_usage absl::flags_reflection absl::strings)
 ogskel_warnings(ogskel-server)
+install(TARGETS ogskel-server RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
