@@ -2,4 +2,7 @@
 # scans, the `ogskel` CLI (and, with the service, the gRPC client library).
 add_subdirectory(formats)
 add_subdirectory(synthetic)
+if(OGSKEL_BUILD_SERVICE)
+  add_subdirectory(lib)
+endif()
 add_subdirectory(cli)
