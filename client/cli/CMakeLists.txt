@@ -18,8 +18,15 @@ target_link_libraries(ogskel_cli_lib PUBLIC ogskel_core ogskel_formats ogskel_sy
                       absl::status absl::statusor absl::strings absl::str_format ZLIB::ZLIB)
 target_compile_definitions(ogskel_cli_lib PRIVATE OGSKEL_VERSION="${PROJECT_VERSION}")
 ogskel_warnings(ogskel_cli_lib)
+if(OGSKEL_BUILD_SERVICE)
+  # Remote mode (--server), `ogskel health`, `ogskel server-info`.
+  target_sources(ogskel_cli_lib PRIVATE cmd_remote.cpp)
+  target_link_libraries(ogskel_cli_lib PUBLIC ogskel_client)
+  target_compile_definitions(ogskel_cli_lib PUBLIC OGSKEL_WITH_SERVICE)
+endif()
 
 add_executable(ogskel main.cpp)
 target_link_libraries(ogskel PRIVATE ogskel_cli_lib)
 target_compile_definitions(ogskel PRIVATE OGSKEL_VERSION="${PROJECT_VERSION}")
 ogskel_warnings(ogskel)
+install(TARGETS ogskel RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,7 +1,10 @@
 // ogskel skeletonize INPUT... : curve skeletons of point-cloud files.
 #include <chrono>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
+#include <future>
+#include <memory>
 #include <optional>
 #include <set>
 
@@ -13,6 +16,9 @@
 #include "ogskel/formats/point_cloud_io.h"
 #include "ogskel/formats/skeleton_io.h"
 #include "progress.h"
+#ifdef OGSKEL_WITH_SERVICE
+#include "ogskel/client/client.h"
+#endif
 
 namespace ogskel::cli {
 namespace {
@@ -52,6 +58,12 @@ const char kSkeletonizeHelp[] =
     "                           one input only\n"
     "  --input-format F         auto, ply, xyz, pcd or las (default auto)\n"
     "  -q, --quiet              no summary line per file\n"
+    "  --server ADDR            run on the ogskel service at ADDR instead of locally:\n"
+    "                           host:port, dns:///name:port or ipv4:a:p,b:p (calls are\n"
+    "                           spread round-robin over the addresses)\n"
+    "  --jobs N                 with --server: inputs in flight at once (default 1)\n"
+    "  --timeout S              with --server: deadline per input, seconds, retries\n"
+    "                           included (default 600)\n"
     "  -h, --help               show this help\n"
     "\n"
     "After each file a summary line goes to stderr; a progress bar is shown when stderr\n"
@@ -67,7 +79,10 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
                          {"raw", 0, false},
                          {"labels", 0, true},
                          {"input-format", 0, true},
-                         {"quiet", 'q', false}},
+                         {"quiet", 'q', false},
+                         {"server", 0, true},
+                         {"jobs", 0, true},
+                         {"timeout", 0, true}},
                         argv, &args, &code))
     return code;
   if (args.Has("help")) {
@@ -149,9 +164,101 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
     if (ec) return Failure(absl::StrCat(*output, ": cannot create directory: ", ec.message()));
   }
 
+  const auto server = args.Value("server");
+  auto jobs = args.GetUint("jobs", 1, 1, 1024);
+  if (!jobs.ok()) return UsageError(kCmd, jobs.status());
+  auto timeout = args.GetDouble("timeout", 600, 0.001, 1e7);
+  if (!timeout.ok()) return UsageError(kCmd, timeout.status());
+  if (!server && (args.Has("jobs") || args.Has("timeout")))
+    return UsageError(kCmd, "--jobs and --timeout need --server");
+
   const bool quiet = args.Has("quiet");
   const bool terminal = !quiet && ProgressBar::StderrIsTerminal();
   int status = kExitOk;
+
+  // Finish writes the result of input i (and its labels) and prints the
+  // summary line; the same for local and remote runs.
+  auto finish = [&](std::size_t i, std::size_t points, const absl::StatusOr<Skeleton>& skeleton,
+                    double seconds) {
+    const std::string& in = inputs[i];
+    if (!skeleton.ok()) {
+      status = Failure(FileError(in, skeleton.status()));
+      return;
+    }
+    if (absl::Status s = io::WriteSkeleton(outputs[i], *skeleton, formats[i]); !s.ok()) {
+      status = Failure(FileError(outputs[i], s));
+      return;
+    }
+    if (labels) {
+      if (absl::Status s = io::WritePointLabels(*labels, *skeleton); !s.ok()) {
+        status = Failure(FileError(*labels, s));
+        return;
+      }
+    }
+    if (!quiet) {
+      const SkeletonTopology t = ComputeTopology(*skeleton);
+      const std::string line = absl::StrCat(
+          in, ": ", Plural(points, "point", "points"), " -> ",
+          Plural(skeleton->nodes.size(), "node", "nodes"), ", ",
+          Plural(skeleton->edges.size(), "edge", "edges"), ", ",
+          Plural(t.cycles, "cycle", "cycles"), ", ", Plural(t.components, "component", "components"),
+          absl::StrFormat(", %.2f s", seconds), " -> ", outputs[i]);
+      std::fprintf(stderr, "%s\n", line.c_str());
+    }
+  };
+
+  if (server) {
+#ifdef OGSKEL_WITH_SERVICE
+    absl::StatusOr<std::unique_ptr<Client>> client = Client::Create(*server);
+    if (!client.ok()) return UsageError(kCmd, client.status());
+    // Up to --jobs calls in flight over the one channel; results are written
+    // in input order.
+    struct InFlight {
+      std::size_t index;
+      std::unique_ptr<io::PointCloud> cloud;  // read by the call until it ends
+      std::unique_ptr<ProgressBar> bar;
+      std::chrono::steady_clock::time_point start;
+      std::future<absl::StatusOr<Skeleton>> result;
+    };
+    std::deque<InFlight> flight;
+    auto complete_oldest = [&] {
+      InFlight f = std::move(flight.front());
+      flight.pop_front();
+      const absl::StatusOr<Skeleton> skeleton = f.result.get();
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - f.start).count();
+      if (f.bar) f.bar->Finish();
+      finish(f.index, f.cloud->size(), skeleton, seconds);
+    };
+    for (std::size_t i = 0; i < inputs.size(); ++i) {
+      auto cloud = io::ReadPointCloud(inputs[i], input_format);
+      if (!cloud.ok()) {
+        status = Failure(FileError(inputs[i], cloud.status()));
+        continue;
+      }
+      InFlight f;
+      f.index = i;
+      f.cloud = std::make_unique<io::PointCloud>(std::move(*cloud));
+      CallOptions call;
+      call.timeout = std::chrono::milliseconds(static_cast<long long>(*timeout * 1000));
+      call.client_job_id = fs::path(inputs[i]).filename().string();
+      if (*jobs == 1 && terminal) {
+        f.bar = std::make_unique<ProgressBar>(true, call.client_job_id);
+        ProgressBar* bar = f.bar.get();
+        call.on_progress = [bar](Phase phase, double fraction) { bar->Update(phase, fraction); };
+      }
+      f.start = std::chrono::steady_clock::now();
+      f.result = (*client)->SkeletonizeAsync(f.cloud->view(), options, call);
+      flight.push_back(std::move(f));
+      if (flight.size() >= *jobs) complete_oldest();
+    }
+    while (!flight.empty()) complete_oldest();
+    return status;
+#else
+    return Failure("--server: this ogskel was built without the service (OGSKEL_BUILD_SERVICE=OFF)");
+#endif
+  }
+
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     const std::string& in = inputs[i];
     absl::StatusOr<io::PointCloud> cloud = io::ReadPointCloud(in, input_format);
@@ -166,30 +273,7 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     bar.Finish();
-    if (!skeleton.ok()) {
-      status = Failure(FileError(in, skeleton.status()));
-      continue;
-    }
-    if (absl::Status s = io::WriteSkeleton(outputs[i], *skeleton, formats[i]); !s.ok()) {
-      status = Failure(FileError(outputs[i], s));
-      continue;
-    }
-    if (labels) {
-      if (absl::Status s = io::WritePointLabels(*labels, *skeleton); !s.ok()) {
-        status = Failure(FileError(*labels, s));
-        continue;
-      }
-    }
-    if (!quiet) {
-      const SkeletonTopology t = ComputeTopology(*skeleton);
-      const std::string line = absl::StrCat(
-          in, ": ", Plural(cloud->size(), "point", "points"), " -> ",
-          Plural(skeleton->nodes.size(), "node", "nodes"), ", ",
-          Plural(skeleton->edges.size(), "edge", "edges"), ", ",
-          Plural(t.cycles, "cycle", "cycles"), ", ", Plural(t.components, "component", "components"),
-          absl::StrFormat(", %.2f s", seconds), " -> ", outputs[i]);
-      std::fprintf(stderr, "%s\n", line.c_str());
-    }
+    finish(i, cloud->size(), skeleton, seconds);
   }
   return status;
 }

@@ -21,6 +21,12 @@ int RunSkeletonize(const std::vector<std::string>& args);
 int RunRender(const std::vector<std::string>& args);
 int RunInfo(const std::vector<std::string>& args);
 int RunGenerate(const std::vector<std::string>& args);
+#ifdef OGSKEL_WITH_SERVICE
+int RunHealth(const std::vector<std::string>& args);
+int RunServerInfo(const std::vector<std::string>& args);
+extern const char kHealthHelp[];
+extern const char kServerInfoHelp[];
+#endif
 
 extern const char kSkeletonizeHelp[];
 extern const char kRenderHelp[];

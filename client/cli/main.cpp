@@ -16,6 +16,11 @@ const std::vector<Command>& Commands() {
       {"render", "draw a cloud (and its skeleton) as a PNG picture", kRenderHelp, RunRender},
       {"info", "show the format, size and bounds of a point-cloud file", kInfoHelp, RunInfo},
       {"generate", "write a synthetic scan with a known skeleton", kGenerateHelp, RunGenerate},
+#ifdef OGSKEL_WITH_SERVICE
+      {"health", "check that an ogskel service is serving", kHealthHelp, RunHealth},
+      {"server-info", "show the version, limits and load of an ogskel service", kServerInfoHelp,
+       RunServerInfo},
+#endif
   };
   return commands;
 }
