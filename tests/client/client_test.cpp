@@ -1,0 +1,687 @@
+// End-to-end tests of ogskel::Client against in-process servers on port 0,
+// the real ogskel-server binary (SIGTERM drain) and the CLI's remote mode.
+// No sleeping to wait: futures, condition variables, and bounded polling
+// only where nothing gives a signal.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <signal.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <future>
+#include <limits>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "ogskel/client/client.h"
+#include "ogskel/core/skeletonize.h"
+#include "ogskel/server/server.h"
+#include "ogskel/synthetic/shapes.h"
+
+namespace ogskel {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+using server::Server;
+using server::ServerOptions;
+using server::SkeletonizeFn;
+
+std::vector<float> Scan(synthetic::Shape shape, std::uint64_t points, std::uint64_t seed = 1) {
+  synthetic::ScanOptions o;
+  o.points = points;
+  o.seed = seed;
+  o.noise = 0.01;
+  return synthetic::GenerateScan(shape, o).xyz;
+}
+
+PointCloudView View(const std::vector<float>& xyz) { return {xyz.data(), xyz.size() / 3}; }
+
+void ExpectSameSkeleton(const Skeleton& a, const Skeleton& b) {
+  ASSERT_EQ(a.nodes.size(), b.nodes.size());
+  for (std::size_t i = 0; i < a.nodes.size(); ++i) {
+    EXPECT_EQ(a.nodes[i].position, b.nodes[i].position) << "node " << i;
+    EXPECT_EQ(a.nodes[i].weight, b.nodes[i].weight) << "node " << i;
+    EXPECT_EQ(a.nodes[i].radius, b.nodes[i].radius) << "node " << i;
+  }
+  EXPECT_EQ(a.edges, b.edges);
+  EXPECT_EQ(a.point_labels, b.point_labels);
+  EXPECT_EQ(a.stats.points, b.stats.points);
+  EXPECT_EQ(a.stats.leaves, b.stats.leaves);
+  EXPECT_EQ(a.stats.skeleton_nodes, b.stats.skeleton_nodes);
+}
+
+// Gate makes the server's computation block for the next `block` jobs until
+// released or cancelled; counts the jobs it saw.
+struct Gate {
+  std::mutex mu;
+  std::condition_variable cv;
+  int block = 0;
+  int started = 0;
+  int jobs = 0;
+  bool released = false;
+
+  SkeletonizeFn Fn() {
+    return [this](PointCloudView cloud, const SkeletonizeOptions& options,
+                  RunControl* control) -> absl::StatusOr<Skeleton> {
+      std::unique_lock<std::mutex> lock(mu);
+      ++jobs;
+      if (block > 0) {
+        --block;
+        ++started;
+        cv.notify_all();
+        while (!released && !control->cancelled()) {
+          cv.wait_for(lock, std::chrono::milliseconds(2));
+        }
+        if (!released) return absl::CancelledError("cancelled");
+      }
+      lock.unlock();
+      return skeletonize(cloud, options, control);
+    };
+  }
+  void WaitStarted(int n) {
+    std::unique_lock<std::mutex> lock(mu);
+    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(60), [&] { return started >= n; }));
+  }
+  void Release() {
+    std::lock_guard<std::mutex> lock(mu);
+    released = true;
+    cv.notify_all();
+  }
+  int Jobs() {
+    std::lock_guard<std::mutex> lock(mu);
+    return jobs;
+  }
+};
+
+class ClientTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const char* level = std::getenv("OGSKEL_TEST_LOG_LEVEL");
+    ASSERT_TRUE(server::ConfigureLogging(level ? level : "off", "text").ok());
+  }
+
+  std::unique_ptr<Server> StartServer(ServerOptions options, Gate* gate) {
+    options.address = "127.0.0.1:0";
+    if (options.workers == 0) options.workers = 2;
+    if (gate != nullptr) options.skeletonize = gate->Fn();
+    auto server = Server::Start(options);
+    EXPECT_TRUE(server.ok()) << server.status();
+    return server.ok() ? std::move(*server) : nullptr;
+  }
+
+  void Start(ServerOptions options = {}, ClientOptions client_options = {}) {
+    server_ = StartServer(std::move(options), &gate_);
+    ASSERT_TRUE(server_);
+    auto client = Client::Create("127.0.0.1:" + std::to_string(server_->port()), client_options);
+    ASSERT_TRUE(client.ok()) << client.status();
+    client_ = std::move(*client);
+  }
+
+  void TearDown() override {
+    gate_.Release();
+    client_.reset();
+    if (server_) server_->Shutdown(std::chrono::seconds(10));
+  }
+
+  void WaitMemoryFree() {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (true) {
+      auto info = client_->GetServerInfo();
+      ASSERT_TRUE(info.ok()) << info.status();
+      if (info->memory_used_bytes == 0 && info->running == 0) return;
+      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "the server never freed the job";
+      std::this_thread::yield();
+    }
+  }
+
+  void ExpectServing() {
+    auto r = client_->Skeletonize(View(small_), {});
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_GT(r->nodes.size(), 0u);
+  }
+
+  Gate gate_;
+  std::unique_ptr<Server> server_;
+  std::unique_ptr<Client> client_;
+  const std::vector<float> small_ = Scan(synthetic::Shape::kTube, 2000, 7);
+};
+
+TEST_F(ClientTest, CreateRejectsBadOptions) {
+  EXPECT_EQ(Client::Create("").status().code(), absl::StatusCode::kInvalidArgument);
+  ClientOptions o;
+  o.max_attempts = 0;
+  EXPECT_EQ(Client::Create("127.0.0.1:1", o).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST_F(ClientTest, ResultEqualsInProcess) {
+  Start();
+  const std::vector<float> xyz = Scan(synthetic::Shape::kTree, 20000, 3);
+  for (bool raw : {false, true}) {
+    SkeletonizeOptions options;
+    options.compute_labels = true;
+    options.raw = raw;
+    auto local = skeletonize(View(xyz), options);
+    ASSERT_TRUE(local.ok()) << local.status();
+    auto remote = client_->Skeletonize(View(xyz), options);
+    ASSERT_TRUE(remote.ok()) << remote.status();
+    ExpectSameSkeleton(*remote, *local);
+  }
+}
+
+TEST_F(ClientTest, ChunkSizesGiveIdenticalResults) {
+  Start();
+  const std::vector<float> xyz = Scan(synthetic::Shape::kY, 3000, 5);
+  auto local = skeletonize(View(xyz), {});
+  ASSERT_TRUE(local.ok());
+  for (std::size_t chunk : {std::size_t{1}, std::size_t{7}, std::size_t{1000}, xyz.size() / 3,
+                            std::size_t{1} << 20}) {
+    CallOptions call;
+    call.chunk_points = chunk;
+    auto remote = client_->Skeletonize(View(xyz), {}, call);
+    ASSERT_TRUE(remote.ok()) << "chunk " << chunk << ": " << remote.status();
+    ExpectSameSkeleton(*remote, *local);
+  }
+}
+
+TEST_F(ClientTest, AsyncFormsGiveTheResult) {
+  Start();
+  auto local = skeletonize(View(small_), {});
+  ASSERT_TRUE(local.ok());
+  std::future<absl::StatusOr<Skeleton>> f1 = client_->SkeletonizeAsync(View(small_), {});
+  std::promise<absl::StatusOr<Skeleton>> p;
+  client_->SkeletonizeAsync(View(small_), {}, {},
+                            [&p](absl::StatusOr<Skeleton> r) { p.set_value(std::move(r)); });
+  auto r1 = f1.get();
+  auto r2 = p.get_future().get();
+  ASSERT_TRUE(r1.ok()) << r1.status();
+  ASSERT_TRUE(r2.ok()) << r2.status();
+  ExpectSameSkeleton(*r1, *local);
+  ExpectSameSkeleton(*r2, *local);
+}
+
+TEST_F(ClientTest, InvalidInputIsInvalidArgumentWithoutRetry) {
+  Start();
+  std::vector<float> bad = small_;
+  bad[3 * 10 + 1] = std::numeric_limits<float>::quiet_NaN();
+  int retries = 0;
+  CallOptions call;
+  call.on_retry = [&](const absl::Status&, int, std::chrono::milliseconds) { ++retries; };
+  auto r = client_->Skeletonize(View(bad), {}, call);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(r.status().message()), HasSubstr("10"));
+  EXPECT_EQ(retries, 0);
+  SkeletonizeOptions o;
+  o.slab_width = -1;  // validated before anything is sent
+  EXPECT_EQ(client_->Skeletonize(View(small_), o).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST_F(ClientTest, ProgressCallbackReceivesEvents) {
+  Start();
+  const std::vector<float> xyz = Scan(synthetic::Shape::kTree, 20000, 4);
+  std::mutex mu;
+  int accepted = 0;
+  std::string job_id;
+  std::vector<std::pair<Phase, double>> progress;
+  CallOptions call;
+  call.on_accepted = [&](std::uint32_t, const std::string& id) {
+    std::lock_guard<std::mutex> lock(mu);
+    ++accepted;
+    job_id = id;
+  };
+  call.on_progress = [&](Phase phase, double fraction) {
+    std::lock_guard<std::mutex> lock(mu);
+    progress.emplace_back(phase, fraction);
+  };
+  auto r = client_->Skeletonize(View(xyz), {}, call);
+  ASSERT_TRUE(r.ok()) << r.status();
+  std::lock_guard<std::mutex> lock(mu);
+  EXPECT_EQ(accepted, 1);
+  EXPECT_THAT(job_id, HasSubstr("job-"));
+  for (std::size_t i = 1; i < progress.size(); ++i) {
+    EXPECT_GE(static_cast<int>(progress[i].first), static_cast<int>(progress[i - 1].first));
+    if (progress[i].first == progress[i - 1].first) {
+      EXPECT_GE(progress[i].second, progress[i - 1].second);
+    }
+  }
+  for (const auto& [phase, fraction] : progress) {
+    EXPECT_GE(fraction, 0.0);
+    EXPECT_LE(fraction, 1.0);
+  }
+}
+
+TEST_F(ClientTest, CancelMidUploadEndsTheCallAndTheServerServesOn) {
+  ServerOptions options;
+  options.workers = 1;
+  Start(options);
+  const std::vector<float> big = Scan(synthetic::Shape::kTube, 200000, 2);
+  CancelToken token;
+  CallOptions call;
+  call.chunk_points = 1;  // 200k messages: the upload takes a while
+  call.cancel = &token;
+  auto f = client_->SkeletonizeAsync(View(big), {}, call);
+  // The server reserves the announced cloud when the options arrive.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (true) {
+    auto info = client_->GetServerInfo();
+    ASSERT_TRUE(info.ok());
+    if (info->memory_used_bytes > 0) break;
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline);
+    std::this_thread::yield();
+  }
+  token.Cancel();
+  EXPECT_EQ(f.get().status().code(), absl::StatusCode::kCancelled);
+  EXPECT_EQ(gate_.Jobs(), 0);  // never computed
+  WaitMemoryFree();
+  ExpectServing();
+  // A cancelled token cancels later calls at once.
+  EXPECT_EQ(client_->Skeletonize(View(small_), {}, call).status().code(),
+            absl::StatusCode::kCancelled);
+}
+
+TEST_F(ClientTest, CancelMidComputeFreesTheWorkerForTheNextJob) {
+  ServerOptions options;
+  options.workers = 1;
+  options.queue_depth = 0;
+  Start(options);
+  gate_.block = 1;
+  CancelToken token;
+  CallOptions call;
+  call.cancel = &token;
+  auto f = client_->SkeletonizeAsync(View(small_), {}, call);
+  gate_.WaitStarted(1);
+  token.Cancel();
+  EXPECT_EQ(f.get().status().code(), absl::StatusCode::kCancelled);
+  // The only worker is free again: the next job is accepted (queue depth 0
+  // would refuse it otherwise) and runs.
+  WaitMemoryFree();
+  CallOptions once;
+  once.max_attempts = 1;
+  auto r = client_->Skeletonize(View(small_), {}, once);
+  EXPECT_TRUE(r.ok()) << r.status();
+}
+
+TEST_F(ClientTest, DeadlineExceeded) {
+  Start();
+  gate_.block = 1;
+  CallOptions call;
+  call.timeout = std::chrono::milliseconds(300);
+  auto r = client_->Skeletonize(View(small_), {}, call);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kDeadlineExceeded) << r.status();
+  gate_.Release();
+  ExpectServing();
+}
+
+TEST_F(ClientTest, FullQueueIsResourceExhaustedWithoutRetriesAndSucceedsWithThem) {
+  ServerOptions options;
+  options.workers = 1;
+  options.queue_depth = 0;
+  Start(options);
+  gate_.block = 1;
+  auto held = client_->SkeletonizeAsync(View(small_), {});
+  gate_.WaitStarted(1);
+
+  CallOptions once;
+  once.max_attempts = 1;
+  auto refused = client_->Skeletonize(View(small_), {}, once);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted) << refused.status();
+
+  // With retries: the first attempt is refused; release the worker then, and
+  // the retry (after the server's pushback) succeeds.
+  std::mutex mu;
+  std::vector<std::pair<int, std::chrono::milliseconds>> retries;
+  CallOptions retry;
+  retry.max_attempts = 5;
+  retry.on_retry = [&](const absl::Status& s, int attempt, std::chrono::milliseconds delay) {
+    EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      retries.emplace_back(attempt, delay);
+    }
+    gate_.Release();
+  };
+  auto r = client_->Skeletonize(View(small_), {}, retry);
+  EXPECT_TRUE(r.ok()) << r.status();
+  std::lock_guard<std::mutex> lock(mu);
+  ASSERT_GE(retries.size(), 1u);
+  EXPECT_EQ(retries[0].first, 1);
+  // The server's grpc-retry-pushback-ms (2000) replaces the computed backoff.
+  EXPECT_EQ(retries[0].second, std::chrono::milliseconds(2000));
+  EXPECT_TRUE(held.get().ok());
+}
+
+TEST_F(ClientTest, RetriesStopAtTheDeadline) {
+  ServerOptions options;
+  options.workers = 1;
+  options.queue_depth = 0;
+  Start(options);
+  gate_.block = 1;
+  auto held = client_->SkeletonizeAsync(View(small_), {});
+  gate_.WaitStarted(1);
+  CallOptions call;
+  call.max_attempts = 100;
+  call.timeout = std::chrono::milliseconds(1000);  // below the 2 s pushback
+  int retries = 0;
+  call.on_retry = [&](const absl::Status&, int, std::chrono::milliseconds) { ++retries; };
+  auto r = client_->Skeletonize(View(small_), {}, call);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kResourceExhausted) << r.status();
+  EXPECT_EQ(retries, 0);
+  gate_.Release();
+  EXPECT_TRUE(held.get().ok());
+}
+
+TEST_F(ClientTest, UnavailableIsRetriedWithBackoff) {
+  // Nothing listens on a port we bound and closed: UNAVAILABLE each attempt.
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  socklen_t len = sizeof addr;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  ::close(fd);
+  ClientOptions o;
+  o.initial_backoff = std::chrono::milliseconds(1);
+  o.max_backoff = std::chrono::milliseconds(4);
+  o.max_attempts = 3;
+  auto client = Client::Create("127.0.0.1:" + std::to_string(ntohs(addr.sin_port)), o);
+  ASSERT_TRUE(client.ok());
+  std::vector<int> attempts;
+  CallOptions call;
+  call.on_retry = [&](const absl::Status& s, int attempt, std::chrono::milliseconds delay) {
+    EXPECT_EQ(s.code(), absl::StatusCode::kUnavailable);
+    EXPECT_LE(delay, std::chrono::milliseconds(5));
+    attempts.push_back(attempt);
+  };
+  auto r = (*client)->Skeletonize(View(small_), {}, call);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_EQ(attempts, (std::vector<int>{1, 2}));
+  auto health = (*client)->CheckHealth();
+  EXPECT_EQ(health.status().code(), absl::StatusCode::kUnavailable);
+}
+
+TEST_F(ClientTest, SixteenConcurrentThreadsGetCorrectResults) {
+  ServerOptions options;
+  options.workers = 2;
+  options.queue_depth = 32;
+  Start(options);
+  std::vector<std::vector<float>> clouds;
+  std::vector<Skeleton> expected;
+  for (int i = 0; i < 4; ++i) {
+    clouds.push_back(Scan(static_cast<synthetic::Shape>(i % 4), 3000, 10 + i));
+    auto local = skeletonize(View(clouds.back()), {});
+    ASSERT_TRUE(local.ok());
+    expected.push_back(*local);
+  }
+  std::vector<absl::StatusOr<Skeleton>> results(16, absl::UnknownError("not run"));
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 16; ++t) {
+    threads.emplace_back([&, t] {
+      CallOptions call;
+      call.chunk_points = 100 + 37 * t;
+      results[t] = client_->Skeletonize(View(clouds[t % 4]), {}, call);
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (int t = 0; t < 16; ++t) {
+    ASSERT_TRUE(results[t].ok()) << t << ": " << results[t].status();
+    ExpectSameSkeleton(*results[t], expected[t % 4]);
+  }
+}
+
+TEST_F(ClientTest, ServerInfoAndHealth) {
+  ServerOptions options;
+  options.workers = 3;
+  options.queue_depth = 5;
+  options.max_points = 123456;
+  Start(options);
+  auto info = client_->GetServerInfo();
+  ASSERT_TRUE(info.ok()) << info.status();
+  EXPECT_EQ(info->version, server::Version());
+  EXPECT_EQ(info->workers, 3u);
+  EXPECT_EQ(info->queue_depth, 5u);
+  EXPECT_EQ(info->max_points, 123456u);
+  auto health = client_->CheckHealth();
+  ASSERT_TRUE(health.ok()) << health.status();
+  EXPECT_EQ(*health, HealthStatus::kServing);
+  health = client_->CheckHealth("no.such.Service");
+  ASSERT_TRUE(health.ok());
+  EXPECT_EQ(*health, HealthStatus::kServiceUnknown);
+}
+
+TEST_F(ClientTest, Ipv4ListRoundRobinsOverTwoServers) {
+  Gate gate_a, gate_b;
+  auto a = StartServer({}, &gate_a);
+  auto b = StartServer({}, &gate_b);
+  ASSERT_TRUE(a && b);
+  auto client = Client::Create("ipv4:127.0.0.1:" + std::to_string(a->port()) + ",127.0.0.1:" +
+                               std::to_string(b->port()));
+  ASSERT_TRUE(client.ok()) << client.status();
+  // round_robin picks among connected servers: the first calls may all go to
+  // the one that connected first. Bounded: both must be used within 40 calls.
+  int calls = 0;
+  while (gate_a.Jobs() == 0 || gate_b.Jobs() == 0) {
+    ASSERT_LT(calls, 40) << "a: " << gate_a.Jobs() << ", b: " << gate_b.Jobs();
+    auto r = (*client)->Skeletonize(View(small_), {});
+    ASSERT_TRUE(r.ok()) << r.status();
+    ++calls;
+  }
+  // Once both are connected, calls alternate.
+  const int a0 = gate_a.Jobs(), b0 = gate_b.Jobs();
+  for (int i = 0; i < 6; ++i) ASSERT_TRUE((*client)->Skeletonize(View(small_), {}).ok());
+  EXPECT_EQ(gate_a.Jobs() - a0, 3);
+  EXPECT_EQ(gate_b.Jobs() - b0, 3);
+  client->reset();
+  a->Shutdown(std::chrono::seconds(5));
+  b->Shutdown(std::chrono::seconds(5));
+}
+
+// ---- subprocesses: the real server binary and the CLI ----------------------
+
+int FreePort() {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) return -1;
+  socklen_t len = sizeof addr;
+  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
+  ::close(fd);
+  return ntohs(addr.sin_port);
+}
+
+// ServerProcess runs build/bin/ogskel-server on a free port.
+class ServerProcess {
+ public:
+  explicit ServerProcess(std::vector<std::string> flags) {
+    port_ = FreePort();
+    std::vector<std::string> args = {OGSKEL_BIN_DIR "/ogskel-server",
+                                     "--address=127.0.0.1:" + std::to_string(port_),
+                                     "--log-level=warn"};
+    args.insert(args.end(), flags.begin(), flags.end());
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      std::vector<char*> argv;
+      for (auto& a : args) argv.push_back(a.data());
+      argv.push_back(nullptr);
+      ::execv(argv[0], argv.data());
+      ::_exit(127);
+    }
+  }
+  ~ServerProcess() {
+    if (pid_ > 0) {
+      ::kill(pid_, SIGKILL);
+      ::waitpid(pid_, nullptr, 0);
+    }
+  }
+  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
+
+  // WaitServing polls the health service (bounded) until it answers SERVING.
+  bool WaitServing(Client* client) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (std::chrono::steady_clock::now() < deadline) {
+      CallOptions call;
+      call.timeout = std::chrono::milliseconds(500);
+      auto h = client->CheckHealth("", call);
+      if (h.ok() && *h == HealthStatus::kServing) return true;
+      int status;
+      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return false;
+      }
+      std::this_thread::yield();
+    }
+    return false;
+  }
+
+  // Terminate sends SIGTERM and returns the exit status.
+  int Terminate() {
+    ::kill(pid_, SIGTERM);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+
+ private:
+  int port_ = -1;
+  pid_t pid_ = -1;
+};
+
+TEST(ServerBinary, SigtermDrainsAnAcceptedJobAndExitsZero) {
+  ServerProcess server({"--workers=1", "--drain-seconds=120"});
+  auto client = Client::Create(server.address());
+  ASSERT_TRUE(client.ok());
+  ASSERT_TRUE(server.WaitServing(client->get()));
+  const std::vector<float> xyz = Scan(synthetic::Shape::kTree, 200000, 9);
+  std::promise<void> accepted;
+  CallOptions call;
+  call.max_attempts = 1;
+  call.timeout = std::chrono::seconds(300);
+  call.on_accepted = [&](std::uint32_t, const std::string&) { accepted.set_value(); };
+  auto f = (*client)->SkeletonizeAsync(View(xyz), {}, call);
+  accepted.get_future().wait();
+  const int code = server.Terminate();  // returns once the server has drained
+  auto r = f.get();
+  ASSERT_TRUE(r.ok()) << r.status();
+  auto local = skeletonize(View(xyz), {});
+  ASSERT_TRUE(local.ok());
+  ExpectSameSkeleton(*r, *local);
+  EXPECT_EQ(code, 0);
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class CliRemote : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) / (std::string("ogskel_cli_remote_") + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    ASSERT_TRUE(server::ConfigureLogging("off", "text").ok());
+    ServerOptions options;
+    options.address = "127.0.0.1:0";
+    options.workers = 2;
+    auto s = Server::Start(options);
+    ASSERT_TRUE(s.ok()) << s.status();
+    server_ = std::move(*s);
+    address_ = "127.0.0.1:" + std::to_string(server_->port());
+  }
+  void TearDown() override {
+    if (server_) server_->Shutdown(std::chrono::seconds(10));
+    if (!HasFailure()) fs::remove_all(dir_);
+  }
+  struct Result {
+    int code;
+    std::string out, err;
+  };
+  Result Run(const std::string& args) {
+    const std::string cmd = "cd '" + dir_.string() + "' && '" OGSKEL_BIN_DIR "/ogskel' " + args +
+                            " >stdout.txt 2>stderr.txt </dev/null";
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(dir_ / "stdout.txt"),
+            Slurp(dir_ / "stderr.txt")};
+  }
+  // Summary without the timing: "x.ply: N points -> ..., 0.12 s -> out".
+  static std::string WithoutTime(const std::string& line) {
+    const auto s = line.find(" s -> ");
+    const auto c = line.rfind(", ", s);
+    return line.substr(0, c) + line.substr(s + 2);
+  }
+  fs::path dir_;
+  std::unique_ptr<Server> server_;
+  std::string address_;
+};
+
+TEST_F(CliRemote, SkeletonizeRemoteEqualsLocal) {
+  ASSERT_EQ(Run("generate tree -o x.ply --points 20000").code, 0);
+  ASSERT_EQ(Run("generate ring -o y.ply --points 8000").code, 0);
+  Result local = Run("skeletonize x.ply -o local.obj --labels local.txt");
+  ASSERT_EQ(local.code, 0) << local.err;
+  Result remote = Run("skeletonize x.ply -o remote.obj --labels remote.txt --server " + address_);
+  ASSERT_EQ(remote.code, 0) << remote.err;
+  EXPECT_EQ(Slurp(dir_ / "local.obj"), Slurp(dir_ / "remote.obj"));
+  EXPECT_EQ(Slurp(dir_ / "local.txt"), Slurp(dir_ / "remote.txt"));
+  std::string expected = WithoutTime(local.err);
+  expected.replace(expected.find("local.obj"), 9, "remote.obj");
+  EXPECT_EQ(WithoutTime(remote.err), expected);
+
+  // A batch with two in flight writes the same files as locally.
+  ASSERT_EQ(Run("skeletonize x.ply y.ply -o local --format swc").code, 0);
+  Result batch = Run("skeletonize x.ply y.ply -o remote --format swc --jobs 2 --timeout 120 "
+                     "--server ipv4:" + address_);
+  ASSERT_EQ(batch.code, 0) << batch.err;
+  for (const char* f : {"x.skeleton.swc", "y.skeleton.swc"}) {
+    EXPECT_FALSE(Slurp(dir_ / "local" / f).empty());
+    EXPECT_EQ(Slurp(dir_ / "local" / f), Slurp(dir_ / "remote" / f)) << f;
+  }
+  EXPECT_THAT(batch.err, HasSubstr("x.ply: 20000 points -> "));
+  EXPECT_THAT(batch.err, HasSubstr("y.ply: 8000 points -> "));
+  EXPECT_LT(batch.err.find("x.ply"), batch.err.find("y.ply"));  // input order
+
+  Result usage = Run("skeletonize x.ply --jobs 2");
+  EXPECT_EQ(usage.code, 2);
+  EXPECT_THAT(usage.err, HasSubstr("--server"));
+}
+
+TEST_F(CliRemote, HealthAndServerInfo) {
+  Result h = Run("health --server " + address_);
+  EXPECT_EQ(h.code, 0) << h.err;
+  EXPECT_THAT(h.out, HasSubstr("SERVING"));
+  Result i = Run("server-info --server " + address_);
+  EXPECT_EQ(i.code, 0) << i.err;
+  EXPECT_THAT(i.out, HasSubstr(std::string("version:             ") + server::Version()));
+  EXPECT_THAT(i.out, HasSubstr("workers:             2"));
+  EXPECT_THAT(i.out, HasSubstr("queue depth:"));
+  EXPECT_EQ(Run("health").code, 2);
+  server_->Shutdown(std::chrono::seconds(5));
+  server_.reset();
+  Result down = Run("health --server " + address_ + " --timeout 5");
+  EXPECT_EQ(down.code, 1);
+  EXPECT_THAT(down.err, HasSubstr("not reachable"));
+  Result remote = Run("skeletonize nothing.ply --server " + address_);
+  EXPECT_EQ(remote.code, 1);
+}
+
+}  // namespace
+}  // namespace ogskel
