@@ -10,7 +10,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PACKAGES=(build-essential cmake ninja-build ccache pkg-config zlib1g-dev
+PACKAGES=(build-essential cmake ninja-build ccache pkg-config zlib1g-dev python3-grpcio python3-grpc-tools
   libabsl-dev libspdlog-dev libgtest-dev libgmock-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc)
 JOBS="${OGSKEL_JOBS:-$(nproc)}"

@@ -7,3 +7,14 @@ if(TARGET ogskel_client)
   # The subprocess tests run these binaries.
   add_dependencies(client_tests ogskel ogskel-server)
 endif()
+
+# An independent client: Python stubs generated at test time, the real
+# server binary. Skipped (exit 77) without python3-grpcio/python3-grpc-tools.
+if(TARGET ogskel-server AND EXISTS /usr/bin/python3)
+  add_test(NAME python_client_test
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_client_test.py
+            --server-bin $<TARGET_FILE:ogskel-server>
+            --proto-root ${CMAKE_SOURCE_DIR}/proto
+            --test-protos ${CMAKE_CURRENT_SOURCE_DIR}/protos)
+  set_tests_properties(python_client_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
+endif()
