@@ -18,3 +18,11 @@ if(TARGET ogskel-server AND EXISTS /usr/bin/python3)
             --test-protos ${CMAKE_CURRENT_SOURCE_DIR}/protos)
   set_tests_properties(python_client_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
+
+# The installed package: `cmake --install` into a temp prefix, client/examples
+# built against it with find_package(ogskel), run against the installed server.
+if(TARGET ogskel_client)
+  add_test(NAME client_install_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+  set_tests_properties(client_install_test PROPERTIES TIMEOUT 1200 LABELS slow)
+endif()
