@@ -93,17 +93,24 @@ std::int64_t Octree::FindLeaf(const std::array<std::int64_t, 3>& cell) const {
 }
 
 absl::StatusOr<Octree> BuildOctree(PointCloudView cloud, const OctreeOptions& options,
-                                   RunControl* control) {
-  const std::size_t n = cloud.size;
-  if (n == 0) return absl::InvalidArgumentError("the point cloud is empty");
-  if (n > std::numeric_limits<std::uint32_t>::max() - 1) {
+                                   RunControl* control, const std::vector<char>* exclude) {
+  if (cloud.size > std::numeric_limits<std::uint32_t>::max() - 1) {
     return absl::InvalidArgumentError("the point cloud has more than 2^32 - 2 points");
   }
+  auto excluded = [&](std::size_t i) { return exclude != nullptr && (*exclude)[i]; };
+  std::size_t n = 0;  // points in the tree
+  for (std::size_t i = 0; i < cloud.size; ++i) n += !excluded(i);
+  if (n == 0) return absl::InvalidArgumentError("the point cloud is empty");
   Octree tree;
-  std::array<double, 3> lo, hi;
-  for (int a = 0; a < 3; ++a) lo[a] = hi[a] = cloud.xyz[a];
-  for (std::size_t i = 0; i < n; ++i) {
+  std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};
+  bool first_point = true;
+  for (std::size_t i = 0; i < cloud.size; ++i) {
+    if (excluded(i)) continue;
     const float* p = cloud.point(i);
+    if (first_point) {
+      for (int a = 0; a < 3; ++a) lo[a] = hi[a] = p[a];
+      first_point = false;
+    }
     for (int a = 0; a < 3; ++a) {
       lo[a] = std::min(lo[a], double(p[a]));
       hi[a] = std::max(hi[a], double(p[a]));
@@ -123,18 +130,20 @@ absl::StatusOr<Octree> BuildOctree(PointCloudView cloud, const OctreeOptions& op
   const double scale = kGrid / tree.cube_size;
   std::vector<std::uint64_t> keys(n);
   tree.sorted_points.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = 0, k = 0; i < cloud.size; ++i) {
     if ((i % kCancelStride) == 0 && control && control->cancelled()) {
       return absl::CancelledError("skeletonize cancelled while building the octree");
     }
+    if (excluded(i)) continue;
     const float* p = cloud.point(i);
     std::uint32_t q[3];
     for (int a = 0; a < 3; ++a) {
       const double g = std::floor((double(p[a]) - tree.origin[a]) * scale);
       q[a] = static_cast<std::uint32_t>(std::clamp(g, 0.0, kGrid - 1));
     }
-    keys[i] = MortonEncode(q[0], q[1], q[2]);
-    tree.sorted_points[i] = static_cast<std::uint32_t>(i);
+    keys[k] = MortonEncode(q[0], q[1], q[2]);
+    tree.sorted_points[k] = static_cast<std::uint32_t>(i);
+    ++k;
   }
   if (!RadixSort(keys, tree.sorted_points, control)) {
     return absl::CancelledError("skeletonize cancelled while sorting points");

@@ -83,9 +83,11 @@ std::vector<FaceAdjacency> FaceAdjacentLeaves(const Octree& tree) {
 
 std::vector<FaceAdjacency> DiagonalAdjacentLeaves(const Octree& tree) {
   std::vector<FaceAdjacency> out;
+  std::vector<std::uint32_t> found;  // this leaf's larger-or-equal diagonal neighbours
   for (std::uint32_t i = 0; i < tree.leaves.size(); ++i) {
     const OctreeLeaf& leaf = tree.leaves[i];
     const std::int64_t span = leaf.span();
+    found.clear();
     for (int dx = -1; dx <= 1; ++dx) {
       for (int dy = -1; dy <= 1; ++dy) {
         for (int dz = -1; dz <= 1; ++dz) {
@@ -118,20 +120,15 @@ std::vector<FaceAdjacency> DiagonalAdjacentLeaves(const Octree& tree) {
             const int first = dx != 0 ? dx : dy != 0 ? dy : dz;  // once per equal pair
             if (first < 0) continue;
           }
-          out.push_back({i, static_cast<std::uint32_t>(j), 0});
+          found.push_back(static_cast<std::uint32_t>(j));
         }
       }
     }
+    // A larger leaf can be reached through several diagonal probes.
+    std::sort(found.begin(), found.end());
+    found.erase(std::unique(found.begin(), found.end()), found.end());
+    for (std::uint32_t j : found) out.push_back({i, j, 0});
   }
-  // A larger leaf can be reached through several diagonal probes.
-  std::sort(out.begin(), out.end(), [](const FaceAdjacency& a, const FaceAdjacency& b) {
-    return a.from != b.from ? a.from < b.from : a.to < b.to;
-  });
-  out.erase(std::unique(out.begin(), out.end(),
-                        [](const FaceAdjacency& a, const FaceAdjacency& b) {
-                          return a.from == b.from && a.to == b.to;
-                        }),
-            out.end());
   return out;
 }
 

@@ -83,10 +83,8 @@ absl::StatusOr<Skeleton> skeletonize(PointCloudView cloud, const SkeletonizeOpti
 
   // Stray points (beyond the paper): find them on the first octree, then
   // build the octree again without them, so that neither the bounding cube
-  // nor the leaves are shaped by points in the air.
-  PointCloudView work = cloud;
-  std::vector<float> kept_xyz;
-  std::vector<std::uint32_t> kept_index;  // work point -> input point
+  // nor the leaves are shaped by points in the air. The cloud is not copied:
+  // the second octree leaves the flagged points out, and so they get no label.
   if (!options.raw && options.remove_stray_points) {
     const std::uint32_t min_neighbors =
         options.stray_min_neighbors != 0 ? options.stray_min_neighbors
@@ -95,16 +93,9 @@ absl::StatusOr<Skeleton> skeletonize(PointCloudView cloud, const SkeletonizeOpti
     if (!stray.ok()) return stray.status();
     const std::size_t strays = std::count(stray->begin(), stray->end(), 1);
     if (strays > 0 && strays < cloud.size) {
-      kept_xyz.reserve(3 * (cloud.size - strays));
-      kept_index.reserve(cloud.size - strays);
-      for (std::size_t i = 0; i < cloud.size; ++i) {
-        if ((*stray)[i]) continue;
-        kept_xyz.insert(kept_xyz.end(), cloud.point(i), cloud.point(i) + 3);
-        kept_index.push_back(static_cast<std::uint32_t>(i));
-      }
-      work = {kept_xyz.data(), kept_index.size()};
       stats.stray_points = strays;
-      tree = BuildOctree(work, octree_options, control);
+      *tree = Octree{};  // release the first octree before building the second
+      tree = BuildOctree(cloud, octree_options, control, &*stray);
       if (!tree.ok()) return tree.status();
     }
   }
@@ -118,7 +109,7 @@ absl::StatusOr<Skeleton> skeletonize(PointCloudView cloud, const SkeletonizeOpti
   GraphOptions graph_options;
   graph_options.degenerate_floor = options.degenerate_floor;
   graph_options.diagonal_edges = !options.raw && options.reduction == SkeletonizeOptions::Reduction::kGeodesicSlabs;
-  auto graph = BuildOctreeGraph(*tree, work, graph_options, control);
+  auto graph = BuildOctreeGraph(*tree, cloud, graph_options, control);
   if (!graph.ok()) return graph.status();
   stats.graph_vertices = graph->moments.size();
   stats.graph_edges = graph->edges.size();
@@ -147,13 +138,8 @@ absl::StatusOr<Skeleton> skeletonize(PointCloudView cloud, const SkeletonizeOpti
   if (control) control->Report(Phase::kReduce, 1);
 
   t = Clock::now();
-  auto skeleton = RefineSkeleton(work, *tree, *graph, *reduced, options, control);
+  auto skeleton = RefineSkeleton(cloud, *tree, *graph, *reduced, options, control);
   if (!skeleton.ok()) return skeleton.status();
-  if (options.compute_labels && !kept_index.empty()) {
-    std::vector<std::uint32_t> labels(cloud.size, Skeleton::kNoNode);
-    for (std::size_t i = 0; i < kept_index.size(); ++i) labels[kept_index[i]] = skeleton->point_labels[i];
-    skeleton->point_labels = std::move(labels);
-  }
   stats.seconds_refine = SecondsSince(t);
   if (control) control->Report(Phase::kRefine, 1);
 

@@ -13,7 +13,7 @@ namespace {
 
 struct Neighbor {
   std::uint32_t v;
-  double length;
+  float length;  // 8-byte entries: the adjacency is the largest array at small K
 };
 
 double Distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
@@ -21,20 +21,30 @@ double Distance(const std::array<double, 3>& a, const std::array<double, 3>& b) 
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
-// Dijkstra from `source` over `adj`, restricted to the vertices already in
-// `dist` as infinity; writes distances. Ties broken by vertex id.
-void Dijkstra(const std::vector<std::vector<Neighbor>>& adj, std::uint32_t source,
-              std::vector<double>& dist, std::vector<std::uint32_t>& touched) {
+// Compressed adjacency: neighbours of v are entries[offset[v] .. offset[v+1]).
+struct Adjacency {
+  std::vector<std::uint32_t> offset;
+  std::vector<Neighbor> entries;
+};
+
+// Dijkstra from `source`, writing distances into `dist` (infinity = not yet
+// reached) and the reached vertices into `touched`. Ties broken by vertex id.
+// Returns false when cancelled.
+bool Dijkstra(const Adjacency& adj, std::uint32_t source, std::vector<double>& dist,
+              std::vector<std::uint32_t>& touched, RunControl* control) {
   using Item = std::pair<double, std::uint32_t>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
   dist[source] = 0;
   touched.push_back(source);
   heap.push({0, source});
+  std::size_t pops = 0;
   while (!heap.empty()) {
+    if ((++pops % 8192) == 0 && control && control->cancelled()) return false;
     const auto [d, v] = heap.top();
     heap.pop();
     if (d > dist[v]) continue;
-    for (const Neighbor& n : adj[v]) {
+    for (std::uint32_t k = adj.offset[v]; k < adj.offset[v + 1]; ++k) {
+      const Neighbor& n = adj.entries[k];
       const double nd = d + n.length;
       if (nd < dist[n.v]) {
         if (dist[n.v] == std::numeric_limits<double>::infinity()) touched.push_back(n.v);
@@ -43,6 +53,7 @@ void Dijkstra(const std::vector<std::vector<Neighbor>>& adj, std::uint32_t sourc
       }
     }
   }
+  return true;
 }
 
 }  // namespace
@@ -51,17 +62,30 @@ absl::StatusOr<GeodesicField> ComputeGeodesicField(const OctreeGraph& graph,
                                                    const std::vector<double>* scale,
                                                    RunControl* control) {
   const std::size_t n = graph.moments.size();
-  std::vector<std::vector<Neighbor>> adj(n);
+  Adjacency adj;
+  adj.offset.assign(n + 1, 0);
   for (const auto* list : {&graph.edges, &graph.diagonal_edges}) {
     for (const FaceAdjacency& e : *list) {
-      double len = Distance(graph.moments[e.from].mean, graph.moments[e.to].mean);
-      if (scale != nullptr) len /= std::max(1e-300, 0.5 * ((*scale)[e.from] + (*scale)[e.to]));
-      adj[e.from].push_back({e.to, len});
-      adj[e.to].push_back({e.from, len});
+      ++adj.offset[e.from + 1];
+      ++adj.offset[e.to + 1];
     }
   }
-  for (auto& list : adj) {
-    std::sort(list.begin(), list.end(),
+  for (std::size_t v = 0; v < n; ++v) adj.offset[v + 1] += adj.offset[v];
+  adj.entries.resize(adj.offset[n]);
+  {
+    std::vector<std::uint32_t> fill(adj.offset.begin(), adj.offset.end() - 1);
+    for (const auto* list : {&graph.edges, &graph.diagonal_edges}) {
+      for (const FaceAdjacency& e : *list) {
+        double len = Distance(graph.moments[e.from].mean, graph.moments[e.to].mean);
+        if (scale != nullptr) len /= std::max(1e-300, 0.5 * ((*scale)[e.from] + (*scale)[e.to]));
+        adj.entries[fill[e.from]++] = {e.to, static_cast<float>(len)};
+        adj.entries[fill[e.to]++] = {e.from, static_cast<float>(len)};
+      }
+    }
+  }
+  // Neighbour order by id, so that ties resolve the same way for any edge order.
+  for (std::size_t v = 0; v < n; ++v) {
+    std::sort(adj.entries.begin() + adj.offset[v], adj.entries.begin() + adj.offset[v + 1],
               [](const Neighbor& a, const Neighbor& b) { return a.v < b.v; });
   }
   GeodesicField field;
@@ -95,13 +119,17 @@ absl::StatusOr<GeodesicField> ComputeGeodesicField(const OctreeGraph& graph,
       return absl::CancelledError("skeletonize cancelled while measuring geodesic distance");
     }
     touched.clear();
-    Dijkstra(adj, start, first, touched);
+    if (!Dijkstra(adj, start, first, touched, control)) {
+      return absl::CancelledError("skeletonize cancelled while measuring geodesic distance");
+    }
     std::uint32_t far = start;
     for (std::uint32_t v : touched) {
       if (first[v] > first[far] || (first[v] == first[far] && v < far)) far = v;
     }
     touched.clear();
-    Dijkstra(adj, far, field.distance, touched);
+    if (!Dijkstra(adj, far, field.distance, touched, control)) {
+      return absl::CancelledError("skeletonize cancelled while measuring geodesic distance");
+    }
   }
   return field;
 }

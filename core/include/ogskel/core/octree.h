@@ -59,9 +59,13 @@ struct Octree {
   std::int64_t FindLeaf(const std::array<std::int64_t, 3>& cell) const;
 };
 
-// BuildOctree builds the octree of a validated cloud. Errors: Cancelled.
+// BuildOctree builds the octree of a validated cloud. With `exclude` (one
+// flag per point), flagged points are left out: they are in no leaf and do not
+// widen the bounding cube. Errors: InvalidArgument when no point is left,
+// Cancelled.
 absl::StatusOr<Octree> BuildOctree(PointCloudView cloud, const OctreeOptions& options,
-                                   RunControl* control);
+                                   RunControl* control,
+                                   const std::vector<char>* exclude = nullptr);
 
 // Morton code (bit interleaving, x lowest) of finest-level integer coordinates.
 std::uint64_t MortonEncode(std::uint32_t x, std::uint32_t y, std::uint32_t z);
