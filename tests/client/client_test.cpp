@@ -463,6 +463,25 @@ TEST_F(ClientTest, ServerInfoAndHealth) {
   EXPECT_EQ(*health, HealthStatus::kServiceUnknown);
 }
 
+TEST_F(ClientTest, DnsTargetWorks) {
+  Start();
+  auto client = Client::Create("dns:///localhost:" + std::to_string(server_->port()));
+  ASSERT_TRUE(client.ok()) << client.status();
+  auto local = skeletonize(View(small_), {});
+  ASSERT_TRUE(local.ok());
+  auto r = (*client)->Skeletonize(View(small_), {});
+  ASSERT_TRUE(r.ok()) << r.status();
+  ExpectSameSkeleton(*r, *local);
+}
+
+TEST_F(ClientTest, ExplicitDeadlineInThePastFailsAtOnce) {
+  Start();
+  CallOptions call;
+  call.deadline = std::chrono::system_clock::now() - std::chrono::seconds(1);
+  EXPECT_EQ(client_->Skeletonize(View(small_), {}, call).status().code(),
+            absl::StatusCode::kDeadlineExceeded);
+}
+
 TEST_F(ClientTest, Ipv4ListRoundRobinsOverTwoServers) {
   Gate gate_a, gate_b;
   auto a = StartServer({}, &gate_a);

@@ -88,7 +88,12 @@ class Scheduler {
       stop_ = true;
     }
     cv_.notify_all();
-    thread_.join();
+    // A client destroyed from a callback run by this thread cannot join it.
+    if (thread_.get_id() == std::this_thread::get_id()) {
+      thread_.detach();
+    } else {
+      thread_.join();
+    }
   }
 
   std::uint64_t At(Clock::time_point when, std::function<void()> fn) {
