@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "absl/status/status.h"
+#include "geometry.h"
 
 namespace ogskel {
 
@@ -11,6 +12,11 @@ double CellMoments::VarianceAlong(const std::array<double, 3>& u) const {
   const auto& c = cov;
   return u[0] * u[0] * c[0] + u[1] * u[1] * c[3] + u[2] * u[2] * c[5] +
          2 * (u[0] * u[1] * c[1] + u[0] * u[2] * c[2] + u[1] * u[2] * c[4]);
+}
+
+double CellMoments::SpreadAcross() const {
+  const auto eig = geometry::SymmetricEigen(cov);
+  return std::sqrt(std::max(0.0, eig.values[1] + eig.values[2]));
 }
 
 CellMoments CellMoments::Merge(const CellMoments& a, const CellMoments& b) {
@@ -132,6 +138,32 @@ std::vector<FaceAdjacency> DiagonalAdjacentLeaves(const Octree& tree) {
   return out;
 }
 
+CellMoments MomentsOfPoints(PointCloudView cloud, const std::uint32_t* indices, std::size_t count) {
+  CellMoments m;
+  m.count = double(count);
+  double s[3] = {0, 0, 0};
+  for (std::size_t k = 0; k < count; ++k) {
+    const float* p = cloud.point(indices[k]);
+    s[0] += p[0];
+    s[1] += p[1];
+    s[2] += p[2];
+  }
+  for (int a = 0; a < 3; ++a) m.mean[a] = s[a] / m.count;
+  double c[6] = {0, 0, 0, 0, 0, 0};
+  for (std::size_t k = 0; k < count; ++k) {
+    const float* p = cloud.point(indices[k]);
+    const double x = p[0] - m.mean[0], y = p[1] - m.mean[1], z = p[2] - m.mean[2];
+    c[0] += x * x;
+    c[1] += x * y;
+    c[2] += x * z;
+    c[3] += y * y;
+    c[4] += y * z;
+    c[5] += z * z;
+  }
+  for (int k = 0; k < 6; ++k) m.cov[k] = c[k] / m.count;
+  return m;
+}
+
 absl::StatusOr<std::vector<CellMoments>> ComputeLeafMoments(const Octree& tree,
                                                             PointCloudView cloud,
                                                             RunControl* control) {
@@ -141,28 +173,7 @@ absl::StatusOr<std::vector<CellMoments>> ComputeLeafMoments(const Octree& tree,
       return absl::CancelledError("skeletonize cancelled while computing cell moments");
     }
     const OctreeLeaf& leaf = tree.leaves[li];
-    CellMoments& m = moments[li];
-    m.count = leaf.size();
-    double s[3] = {0, 0, 0};
-    for (std::uint32_t k = leaf.begin; k < leaf.end; ++k) {
-      const float* p = cloud.point(tree.sorted_points[k]);
-      s[0] += p[0];
-      s[1] += p[1];
-      s[2] += p[2];
-    }
-    for (int a = 0; a < 3; ++a) m.mean[a] = s[a] / m.count;
-    double c[6] = {0, 0, 0, 0, 0, 0};
-    for (std::uint32_t k = leaf.begin; k < leaf.end; ++k) {
-      const float* p = cloud.point(tree.sorted_points[k]);
-      const double x = p[0] - m.mean[0], y = p[1] - m.mean[1], z = p[2] - m.mean[2];
-      c[0] += x * x;
-      c[1] += x * y;
-      c[2] += x * z;
-      c[3] += y * y;
-      c[4] += y * z;
-      c[5] += z * z;
-    }
-    for (int k = 0; k < 6; ++k) m.cov[k] = c[k] / m.count;
+    moments[li] = MomentsOfPoints(cloud, tree.sorted_points.data() + leaf.begin, leaf.size());
   }
   return moments;
 }

@@ -41,12 +41,7 @@ struct Work {
   std::size_t size() const { return moments.size(); }
 };
 
-// RMS distance of a node's points from its centroid, ignoring the direction
-// of least spread: about the tube radius for a cross-section slab.
-double NodeSize(const CellMoments& m) {
-  const auto eig = geometry::SymmetricEigen(m.cov);
-  return std::sqrt(std::max(0.0, eig.values[1] + eig.values[2]));
-}
+double NodeSize(const CellMoments& m) { return m.SpreadAcross(); }
 
 std::vector<std::vector<std::uint32_t>> Adjacency(const Work& w) {
   std::vector<std::vector<std::uint32_t>> adj(w.size());
@@ -648,24 +643,7 @@ absl::StatusOr<Skeleton> RefineSkeleton(PointCloudView cloud, const Octree& tree
       sub_moments[sidx] = w.moments[sub_owner[sidx]];
       continue;
     }
-    CellMoments m;
-    m.count = double(sub_points[sidx].size());
-    for (std::uint32_t i : sub_points[sidx]) {
-      for (int a = 0; a < 3; ++a) m.mean[a] += cloud.point(i)[a];
-    }
-    for (double& x : m.mean) x /= m.count;
-    for (std::uint32_t i : sub_points[sidx]) {
-      const float* p = cloud.point(i);
-      const double d[3] = {p[0] - m.mean[0], p[1] - m.mean[1], p[2] - m.mean[2]};
-      m.cov[0] += d[0] * d[0];
-      m.cov[1] += d[0] * d[1];
-      m.cov[2] += d[0] * d[2];
-      m.cov[3] += d[1] * d[1];
-      m.cov[4] += d[1] * d[2];
-      m.cov[5] += d[2] * d[2];
-    }
-    for (double& x : m.cov) x /= m.count;
-    sub_moments[sidx] = m;
+    sub_moments[sidx] = MomentsOfPoints(cloud, sub_points[sidx].data(), sub_points[sidx].size());
   }
   if (control && control->cancelled()) return Cancelled();
   if (control) control->Report(Phase::kRefine, 0.8);

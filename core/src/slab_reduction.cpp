@@ -6,7 +6,6 @@
 #include <queue>
 
 #include "absl/status/status.h"
-#include "geometry.h"
 
 namespace ogskel {
 namespace {
@@ -180,13 +179,6 @@ ReducedGraph PiecesOfSlabs(const OctreeGraph& graph, const std::vector<std::int6
   return out;
 }
 
-// RMS distance of a piece's points from its centroid, leaving out the
-// direction of least spread: about the branch radius for a slab piece.
-double SpreadAcross(const CellMoments& m) {
-  const auto eig = geometry::SymmetricEigen(m.cov);
-  return std::sqrt(std::max(0.0, eig.values[1] + eig.values[2]));
-}
-
 std::vector<std::int64_t> SlabIndex(const std::vector<double>& distance, double slab) {
   std::vector<std::int64_t> slab_of(distance.size());
   for (std::size_t v = 0; v < distance.size(); ++v) {
@@ -214,7 +206,7 @@ absl::StatusOr<ReducedGraph> ReduceBySlabs(const OctreeGraph& graph, const SlabO
   std::vector<double> scale(graph.moments.size());
   std::vector<double> piece_scale(pieces.moments.size());
   for (std::size_t p = 0; p < pieces.moments.size(); ++p) {
-    piece_scale[p] = SpreadAcross(pieces.moments[p]);
+    piece_scale[p] = pieces.moments[p].SpreadAcross();
   }
   const double fallback = field->median_width;
   for (std::size_t v = 0; v < scale.size(); ++v) {

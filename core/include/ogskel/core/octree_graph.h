@@ -30,10 +30,18 @@ struct CellMoments {
 
   // Variance along unit vector u: u^T Sigma u.
   double VarianceAlong(const std::array<double, 3>& u) const;
+  // RMS distance of the points from their centroid, leaving out the
+  // direction of least spread: about the branch radius for a cross-section
+  // slab of a tube (sqrt of the two larger covariance eigenvalues' sum).
+  double SpreadAcross() const;
   // Moments of the union of two disjoint point sets (exact, paper Eq. 3 for
   // the mean).
   static CellMoments Merge(const CellMoments& a, const CellMoments& b);
 };
+
+// MomentsOfPoints: the moments of cloud points indices[0 .. count) (two
+// passes, mean first, for accuracy far from the origin). count > 0.
+CellMoments MomentsOfPoints(PointCloudView cloud, const std::uint32_t* indices, std::size_t count);
 
 // The three terms of Eq. 2.2 for two cells: d1, d2, d12 are the mean squared
 // distances of the points of cell 1, cell 2 and their union to the planes
