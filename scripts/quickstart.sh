@@ -3,7 +3,8 @@
 #   scripts/quickstart.sh demo   set up, build, make a sample scan, skeletonize it,
 #                                write the skeleton (JSON) and a picture (PNG) to out/demo/
 #   scripts/quickstart.sh test   set up, build, run the whole test suite, then run it
-#                                again under AddressSanitizer + UndefinedBehaviorSanitizer
+#                                again under AddressSanitizer + UndefinedBehaviorSanitizer,
+#                                and the server tests under ThreadSanitizer
 #   scripts/quickstart.sh setup  only install the Debian 12 packages that are missing
 #   scripts/quickstart.sh build  set up and build build/ (Release)
 # Environment: OGSKEL_JOBS (parallel build/test jobs, default: nproc).
@@ -30,18 +31,19 @@ setup() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
-# build DIR [cmake args...]
+# build DIR [cmake args...]; BUILD_TARGET=name builds one target only.
 build() {
   local dir="$1"; shift
   log "build: $dir"
   cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DOGSKEL_WERROR=ON "$@" >/dev/null
-  cmake --build "$dir" -j "$JOBS"
+  cmake --build "$dir" -j "$JOBS" ${BUILD_TARGET:+--target "$BUILD_TARGET"}
 }
 
+# run_tests DIR [ctest args...]
 run_tests() {
-  local dir="$1"
+  local dir="$1"; shift
   log "test: $dir"
-  ctest --test-dir "$dir" --output-on-failure -j "$JOBS"
+  ctest --test-dir "$dir" --output-on-failure -j "$JOBS" "$@"
 }
 
 demo() {
@@ -65,6 +67,11 @@ test_all() {
   build build-asan -DOGSKEL_SANITIZE=ON -DOGSKEL_BUILD_BENCH=OFF
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     run_tests build-asan
+  # The server tests under ThreadSanitizer. Debian's gRPC/protobuf/Abseil are
+  # not instrumented; tests/server/tsan.supp hides reports inside them only.
+  BUILD_TARGET=server_tests build build-tsan -DOGSKEL_TSAN=ON -DOGSKEL_BUILD_BENCH=OFF
+  TSAN_OPTIONS="suppressions=$PWD/tests/server/tsan.supp halt_on_error=1" \
+    run_tests build-tsan -R '^server_tests[.]'
   log "test: all suites passed"
 }
 
