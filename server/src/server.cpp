@@ -75,7 +75,12 @@ class Server::Impl {
       return absl::UnavailableError(
           absl::StrCat("cannot listen on --address=", options_.address));
     }
-    if (auto* health = server_->GetHealthCheckService()) health->SetServingStatus(true);
+    if (auto* health = server_->GetHealthCheckService()) {
+      // The whole server ("") and the service by name; both go NOT_SERVING
+      // when the drain starts (SetServingStatus(false) covers every name).
+      health->SetServingStatus("ogskel.v1.Skeletonizer", true);
+      health->SetServingStatus(true);
+    }
     LogLine(LogLevel::kInfo, "start")
         .Str("version", Version())
         .Str("address", options_.address)

@@ -458,6 +458,9 @@ TEST_F(ClientTest, ServerInfoAndHealth) {
   auto health = client_->CheckHealth();
   ASSERT_TRUE(health.ok()) << health.status();
   EXPECT_EQ(*health, HealthStatus::kServing);
+  health = client_->CheckHealth("ogskel.v1.Skeletonizer");
+  ASSERT_TRUE(health.ok()) << health.status();
+  EXPECT_EQ(*health, HealthStatus::kServing);
   health = client_->CheckHealth("no.such.Service");
   ASSERT_TRUE(health.ok());
   EXPECT_EQ(*health, HealthStatus::kServiceUnknown);
