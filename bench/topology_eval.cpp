@@ -2,7 +2,9 @@
 // For every shape x condition x seed it skeletonizes a scan and compares the
 // topology with the ground truth (one component; cycles and endpoints equal;
 // junctions equal except for genus2, where two branch points may merge).
-// Usage: topology_eval [--points N] [--seeds S] [--raw]
+// Usage: topology_eval [--points N] [--seeds S] [--raw] [--set OPTION=VALUE]...
+// --set changes one SkeletonizeOptions field for an ablation, e.g.
+// --set spur_length=0 (see SetOption for the names).
 // Prints a Markdown table (successes / seeds per cell) and a total line.
 #include <cstdio>
 #include <cstdlib>
@@ -37,18 +39,44 @@ const Condition kConditions[] = {
      }},
 };
 
+// Sets one numeric or boolean option by name; false for an unknown name.
+bool SetOption(ogskel::SkeletonizeOptions& o, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos) return false;
+  const std::string name = assignment.substr(0, eq);
+  const double v = std::atof(assignment.c_str() + eq + 1);
+  if (name == "slab_width") o.slab_width = v;
+  else if (name == "local_slab_width") o.local_slab_width = v;
+  else if (name == "spur_length") o.spur_length = v;
+  else if (name == "spur_min_weight") o.spur_min_weight = v;
+  else if (name == "loop_collapse") o.loop_collapse = v;
+  else if (name == "long_edge_factor") o.long_edge_factor = v;
+  else if (name == "bridge_gap") o.bridge_gap = v;
+  else if (name == "min_component_fraction") o.min_component_fraction = v;
+  else if (name == "node_spacing") o.node_spacing = v;
+  else if (name == "degenerate_floor") o.degenerate_floor = v;
+  else if (name == "smoothing_iterations") o.smoothing_iterations = int(v);
+  else if (name == "remove_stray_points") o.remove_stray_points = v != 0;
+  else if (name == "recenter") o.recenter = v != 0;
+  else return false;
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::uint64_t points = 100000;
   int seeds = 4;
   bool raw = false;
+  ogskel::SkeletonizeOptions base;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--points") && i + 1 < argc) points = std::strtoull(argv[++i], nullptr, 10);
     else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--raw")) raw = true;
+    else if (!std::strcmp(argv[i], "--set") && i + 1 < argc && SetOption(base, argv[i + 1])) ++i;
     else {
-      std::fprintf(stderr, "usage: topology_eval [--points N] [--seeds S] [--raw]\n");
+      std::fprintf(stderr,
+                   "usage: topology_eval [--points N] [--seeds S] [--raw] [--set OPTION=VALUE]...\n");
       return 2;
     }
   }
@@ -70,7 +98,7 @@ int main(int argc, char** argv) {
         o.seed = std::uint64_t(seed);
         c.apply(o);
         const auto scan = ogskel::synthetic::GenerateScan(shape, o);
-        ogskel::SkeletonizeOptions so;
+        ogskel::SkeletonizeOptions so = base;
         so.raw = raw;
         auto sk = ogskel::skeletonize({scan.xyz.data(), scan.xyz.size() / 3}, so);
         if (!sk.ok()) continue;
