@@ -10,3 +10,12 @@ ogskel_warnings(ogskel_bench)
 add_executable(topology_eval topology_eval.cpp)
 target_link_libraries(topology_eval PRIVATE ogskel_core ogskel_synthetic)
 ogskel_warnings(topology_eval)
+
+# The gRPC service against the in-process core: overhead, upload time,
+# allocations, throughput (see RESULTS.md, "Service"). Needs OGSKEL_BUILD_SERVICE.
+if(TARGET ogskel_client AND TARGET ogskel_server_lib)
+  add_executable(service_bench service_bench.cpp)
+  target_link_libraries(service_bench PRIVATE ogskel_client ogskel_server_lib ogskel_core
+                        ogskel_formats ogskel_synthetic absl::status absl::statusor Threads::Threads)
+  ogskel_warnings(service_bench)
+endif()

@@ -10,6 +10,7 @@
 #   skeletons/*.json  skeletons of the real shapes written by `ogskel skeletonize`
 #   pictures/*.png    `ogskel render` of each real shape with its skeleton
 #   logs/             stderr of failed cases
+#   service.md        service_bench tables (when the gRPC service is built)
 #
 # Environment (all optional):
 #   BUILD_DIR      build tree (default: build)
@@ -21,6 +22,9 @@
 #   SHAPES         synthetic shapes (default "tree tube")
 #   CASE_TIMEOUT   seconds before a case is abandoned (default 900)
 #   SKIP_BUILD=1   use the binaries already in BUILD_DIR
+#   SKIP_SERVICE=1 skip service_bench (skipped anyway when it was not built,
+#                  e.g. with -DOGSKEL_BUILD_SERVICE=OFF)
+#   SERVICE_ARGS   extra service_bench arguments, e.g. "--jobs 40 --levels 1,8"
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -146,6 +150,27 @@ for f in "${REAL[@]}"; do
   fi
 done
 
+# --- the gRPC service: overhead, upload, throughput (bench/service_bench.cpp) --
+SERVICE_BENCH="$BUILD_DIR/bin/service_bench"
+if [[ "${SKIP_SERVICE:-0}" == 1 ]]; then
+  log "service: skipped (SKIP_SERVICE=1)"
+elif [[ ! -x "$SERVICE_BENCH" ]]; then
+  log "service: $SERVICE_BENCH not built (OGSKEL_BUILD_SERVICE=OFF?): skipped"
+else
+  # The 1M dragon for the overhead part when present, else a synthetic 1M tree.
+  SERVICE_CLOUD=()
+  [[ -f "$DATA_DIR/$DRAGON" ]] && SERVICE_CLOUD=(--file "$DATA_DIR/$DRAGON")
+  log "service: service_bench ${SERVICE_CLOUD[*]} ${SERVICE_ARGS:-}"
+  # shellcheck disable=SC2086
+  if ! timeout "$CASE_TIMEOUT" "$SERVICE_BENCH" "${SERVICE_CLOUD[@]}" ${SERVICE_ARGS:-} \
+       >"$OUT/service.md" \
+       2>"$OUT/logs/service.err"; then
+    log "  service_bench FAILED, see $OUT/logs/service.err"
+  else
+    rm -f "$OUT/logs/service.err"
+  fi
+fi
+
 # --- Markdown ---------------------------------------------------------------
 GIT_REV="$(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null || echo unknown)"
 if [[ -n "$(git -C "$ROOT" status --porcelain -- core client 2>/dev/null)" ]]; then
@@ -158,5 +183,8 @@ export CPU="$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//'
 export NPROC="$(nproc)"
 export MEM="$(awk '/MemTotal/ {printf "%.1f GiB", $2/1048576}' /proc/meminfo)"
 python3 "$ROOT/bench/tables.py" >"$OUT/results.md"
+if [[ -s "$OUT/service.md" ]]; then
+  { printf '\n## Service (bench/service_bench.cpp)\n\n'; cat "$OUT/service.md"; } >>"$OUT/results.md"
+fi
 log "wrote $OUT/results.md"
 cat "$OUT/results.md"
