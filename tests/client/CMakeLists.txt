@@ -21,7 +21,9 @@ endif()
 
 # The installed package: `cmake --install` into a temp prefix, client/examples
 # built against it with find_package(ogskel), run against the installed server.
-if(TARGET ogskel_client)
+# Not in sanitizer builds: the example is built without the sanitizer flags and
+# cannot link the instrumented libraries.
+if(TARGET ogskel_client AND NOT OGSKEL_SANITIZE AND NOT OGSKEL_TSAN)
   add_test(NAME client_install_test
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
   set_tests_properties(client_install_test PROPERTIES TIMEOUT 1200 LABELS slow)
