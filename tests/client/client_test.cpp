@@ -26,6 +26,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "support/gate.h"
 #include "ogskel/client/client.h"
 #include "ogskel/core/skeletonize.h"
 #include "ogskel/server/server.h"
@@ -64,48 +65,7 @@ void ExpectSameSkeleton(const Skeleton& a, const Skeleton& b) {
   EXPECT_EQ(a.stats.skeleton_nodes, b.stats.skeleton_nodes);
 }
 
-// Gate makes the server's computation block for the next `block` jobs until
-// released or cancelled; counts the jobs it saw.
-struct Gate {
-  std::mutex mu;
-  std::condition_variable cv;
-  int block = 0;
-  int started = 0;
-  int jobs = 0;
-  bool released = false;
-
-  SkeletonizeFn Fn() {
-    return [this](PointCloudView cloud, const SkeletonizeOptions& options,
-                  RunControl* control) -> absl::StatusOr<Skeleton> {
-      std::unique_lock<std::mutex> lock(mu);
-      ++jobs;
-      if (block > 0) {
-        --block;
-        ++started;
-        cv.notify_all();
-        while (!released && !control->cancelled()) {
-          cv.wait_for(lock, std::chrono::milliseconds(2));
-        }
-        if (!released) return absl::CancelledError("cancelled");
-      }
-      lock.unlock();
-      return skeletonize(cloud, options, control);
-    };
-  }
-  void WaitStarted(int n) {
-    std::unique_lock<std::mutex> lock(mu);
-    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(60), [&] { return started >= n; }));
-  }
-  void Release() {
-    std::lock_guard<std::mutex> lock(mu);
-    released = true;
-    cv.notify_all();
-  }
-  int Jobs() {
-    std::lock_guard<std::mutex> lock(mu);
-    return jobs;
-  }
-};
+using testing_support::Gate;
 
 class ClientTest : public ::testing::Test {
  protected:

@@ -16,6 +16,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include "support/gate.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
 #include "ogskel/core/skeletonize.h"
@@ -68,43 +69,7 @@ struct CallResult {
   SkeletonizeResponse response;
 };
 
-// Gate makes the server's computation block for the next `block` jobs until
-// released or cancelled, so tests can hold a worker deterministically.
-struct Gate {
-  std::mutex mu;
-  std::condition_variable cv;
-  int block = 0;
-  int started = 0;
-  bool released = false;
-
-  SkeletonizeFn Fn() {
-    return [this](PointCloudView cloud, const SkeletonizeOptions& options,
-                  RunControl* control) -> absl::StatusOr<Skeleton> {
-      std::unique_lock<std::mutex> lock(mu);
-      if (block > 0) {
-        --block;
-        ++started;
-        cv.notify_all();
-        // RunControl has no notification: poll its flag as the core does.
-        while (!released && !control->cancelled()) {
-          cv.wait_for(lock, std::chrono::milliseconds(2));
-        }
-        if (!released) return absl::CancelledError("cancelled");
-      }
-      lock.unlock();
-      return skeletonize(cloud, options, control);
-    };
-  }
-  void WaitStarted(int n) {
-    std::unique_lock<std::mutex> lock(mu);
-    ASSERT_TRUE(cv.wait_for(lock, std::chrono::seconds(60), [&] { return started >= n; }));
-  }
-  void Release() {
-    std::lock_guard<std::mutex> lock(mu);
-    released = true;
-    cv.notify_all();
-  }
-};
+using testing_support::Gate;
 
 class ServerTest : public ::testing::Test {
  protected:
