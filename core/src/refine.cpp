@@ -607,16 +607,12 @@ absl::StatusOr<Skeleton> RefineSkeleton(PointCloudView cloud, const Octree& tree
       sp.sub_of_bin = {sub_count++};
       continue;
     }
-    // Sparse bins lend their points to the nearest kept bin.
-    std::uint32_t last = kNone;
+    // Sparse bins lend their points to the kept bin before them; leading
+    // sparse bins to the first kept one.
+    std::uint32_t last = sp.first;  // the first kept bin's sub-node
     for (std::uint32_t i = 0; i < sp.bins; ++i) {
       if (sp.sub_of_bin[i] != kNone) last = sp.sub_of_bin[i];
-      else if (last != kNone) sp.sub_of_bin[i] = last;
-    }
-    last = kNone;
-    for (std::uint32_t i = sp.bins; i-- > 0;) {
-      if (sp.sub_of_bin[i] != kNone && (i + 1 == sp.bins || sp.sub_of_bin[i] != sp.sub_of_bin[i + 1] || last == kNone)) last = sp.sub_of_bin[i];
-      if (sp.sub_of_bin[i] == kNone) sp.sub_of_bin[i] = last;
+      else sp.sub_of_bin[i] = last;
     }
   }
   auto sub_of_point = [&](std::uint32_t v, std::uint32_t point) {
