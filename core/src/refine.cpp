@@ -30,7 +30,7 @@ struct Work {
   std::vector<CellMoments> moments;  // of the points that place the node
   std::vector<double> weight;        // all points the node stands for
   // Local length scale (about the tube radius): the point-weighted mean of
-  // NodeSize over the reduced vertices merged into the node. Unlike NodeSize
+  // SpreadAcross over the reduced vertices merged into the node. Unlike SpreadAcross
   // of the merged node it does not grow as loops are collapsed, so one
   // collapse cannot enlarge the threshold for the next.
   std::vector<double> scale;
@@ -41,7 +41,6 @@ struct Work {
   std::size_t size() const { return moments.size(); }
 };
 
-double NodeSize(const CellMoments& m) { return m.SpreadAcross(); }
 
 std::vector<std::vector<std::uint32_t>> Adjacency(const Work& w) {
   std::vector<std::vector<std::uint32_t>> adj(w.size());
@@ -145,7 +144,7 @@ Work DropSmallComponents(const Work& w, double fraction) {
 // have. Longest first; an edge that is a bridge of the graph is kept.
 Work RemoveLongCycleEdges(Work w, double factor) {
   std::vector<double> own(w.size());
-  for (std::uint32_t v = 0; v < w.size(); ++v) own[v] = NodeSize(w.moments[v]);
+  for (std::uint32_t v = 0; v < w.size(); ++v) own[v] = w.moments[v].SpreadAcross();
   std::vector<std::pair<double, std::size_t>> long_edges;
   for (std::size_t i = 0; i < w.edges.size(); ++i) {
     const auto [a, b] = w.edges[i];
@@ -483,7 +482,7 @@ absl::StatusOr<Skeleton> RefineSkeleton(PointCloudView cloud, const Octree& tree
     std::vector<double> own(w.size());
     for (std::size_t v = 0; v < w.size(); ++v) {
       w.weight[v] = w.moments[v].count;
-      own[v] = w.scale[v] = NodeSize(w.moments[v]);
+      own[v] = w.scale[v] = w.moments[v].SpreadAcross();
     }
     // A slab cut into pieces has pieces smaller than the tube; the largest
     // size among a vertex and its neighbours is a steadier estimate.
