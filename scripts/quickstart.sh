@@ -13,7 +13,8 @@ cd "$(dirname "$0")/.."
 
 PACKAGES=(build-essential cmake ninja-build ccache pkg-config zlib1g-dev python3-grpcio python3-grpc-tools
   libabsl-dev libspdlog-dev libgtest-dev libgmock-dev
-  libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc)
+  libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc
+  prometheus-cpp-dev openssl curl clang libclang-rt-14-dev nodejs)
 JOBS="${OGSKEL_JOBS:-$(nproc)}"
 
 log() { printf '\033[1m==> %s\033[0m\n' "$*" >&2; }

@@ -32,6 +32,15 @@ ABSL_FLAG(uint64_t, memory_budget_bytes, 1ull << 30,
 ABSL_FLAG(double, drain_seconds, 30,
           "on SIGTERM/SIGINT: time running and queued jobs get to finish before they are "
           "cancelled");
+ABSL_FLAG(std::string, metrics_address, "",
+          "host:port of the Prometheus /metrics endpoint (e.g. 0.0.0.0:9090); empty = off");
+ABSL_FLAG(std::string, tls_cert, "", "PEM certificate chain of the server; with --tls-key enables TLS");
+ABSL_FLAG(std::string, tls_key, "", "PEM private key of the server (with --tls-cert)");
+ABSL_FLAG(std::string, tls_client_ca, "",
+          "PEM CA bundle; when set, clients must present a certificate it signed (mutual TLS)");
+ABSL_FLAG(std::string, auth_token_file, "",
+          "file holding the bearer token clients must send (authorization: Bearer ...); "
+          "empty = no token; health checks stay open");
 ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error or off");
 ABSL_FLAG(std::string, log_format, "text", "text or json (one object per line)");
 
@@ -39,8 +48,9 @@ namespace {
 
 constexpr const char* kFlagNames[] = {
     "address",        "workers",           "queue_depth", "max_points",
-    "max_message_bytes", "memory_budget_bytes", "drain_seconds", "log_level",
-    "log_format",
+    "max_message_bytes", "memory_budget_bytes", "drain_seconds", "metrics_address",
+    "tls_cert",       "tls_key",           "tls_client_ca", "auth_token_file",
+    "log_level",      "log_format",
 };
 
 // ApplyEnvironment sets each flag from OGSKEL_<NAME> when that is set; called
@@ -120,6 +130,11 @@ int main(int argc, char** argv) {
   options.max_points = absl::GetFlag(FLAGS_max_points);
   options.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
   options.memory_budget_bytes = absl::GetFlag(FLAGS_memory_budget_bytes);
+  options.metrics_address = absl::GetFlag(FLAGS_metrics_address);
+  options.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
+  options.tls_key_file = absl::GetFlag(FLAGS_tls_key);
+  options.tls_client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);
+  options.auth_token_file = absl::GetFlag(FLAGS_auth_token_file);
 
   // Block the shutdown signals in every thread (gRPC's and the workers
   // inherit the mask) and wait for them here.

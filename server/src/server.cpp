@@ -49,6 +49,12 @@ absl::Status ValidateServerOptions(const ServerOptions& o) {
         "--memory-budget-bytes=%d must hold at least one point (12 bytes)",
         o.memory_budget_bytes));
   }
+  if (o.tls_cert_file.empty() != o.tls_key_file.empty()) {
+    return absl::InvalidArgumentError("--tls-cert and --tls-key must be given together");
+  }
+  if (!o.tls_client_ca_file.empty() && o.tls_cert_file.empty()) {
+    return absl::InvalidArgumentError("--tls-client-ca needs --tls-cert and --tls-key");
+  }
   return absl::OkStatus();
 }
 
@@ -113,6 +119,7 @@ class Server::Impl {
 
   int port() const { return port_; }
   int workers() const { return pool_.workers(); }
+  int metrics_port() const { return metrics_port_; }
 
  private:
   const ServerOptions options_;
@@ -120,6 +127,7 @@ class Server::Impl {
   MemoryBudget budget_;
   SkeletonizerService service_;
   int port_ = 0;
+  int metrics_port_ = 0;
   std::mutex shutdown_mu_;
   std::unique_ptr<grpc::Server> server_;
 };
@@ -135,6 +143,7 @@ Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Server::~Server() { Shutdown(std::chrono::milliseconds(0)); }
 int Server::port() const { return impl_->port(); }
 int Server::workers() const { return impl_->workers(); }
+int Server::metrics_port() const { return impl_->metrics_port(); }
 void Server::Shutdown(std::chrono::milliseconds drain) { impl_->Shutdown(drain); }
 
 }  // namespace ogskel::server

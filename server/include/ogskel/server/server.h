@@ -51,6 +51,21 @@ struct ServerOptions {
   // Bytes of buffered points (12 per point) all jobs together may hold
   // [--memory-budget-bytes]; a job that would exceed it: RESOURCE_EXHAUSTED.
   std::uint64_t memory_budget_bytes = 1ull << 30;
+  // Address of the Prometheus /metrics endpoint, host:port
+  // [--metrics-address]; empty = no metrics endpoint. Port 0 picks a free
+  // port (see Server::metrics_port()).
+  std::string metrics_address;
+  // TLS: PEM files of the server's certificate chain and private key
+  // [--tls-cert, --tls-key]; both empty = plaintext. With a client CA bundle
+  // [--tls-client-ca] clients must present a certificate it signed (mutual
+  // TLS).
+  std::string tls_cert_file;
+  std::string tls_key_file;
+  std::string tls_client_ca_file;
+  // File holding the bearer token clients must send as
+  // `authorization: Bearer <token>` [--auth-token-file]; empty = no token
+  // required. Health checks stay open.
+  std::string auth_token_file;
   // For tests: the computation run by the workers; null = ogskel::skeletonize.
   SkeletonizeFn skeletonize;
 };
@@ -80,6 +95,9 @@ class Server {
   int port() const;
   // workers is the number of worker threads actually started.
   int workers() const;
+  // metrics_port is the bound port of the /metrics endpoint; 0 when
+  // metrics_address is empty.
+  int metrics_port() const;
 
   // Shutdown drains the server: health NOT_SERVING, no new calls, uploads,
   // queued and running jobs get up to `drain` to finish; then the rest are
