@@ -6,8 +6,11 @@
 #                                again under AddressSanitizer + UndefinedBehaviorSanitizer,
 #                                and the server tests under ThreadSanitizer
 #   scripts/quickstart.sh setup  only install the Debian 12 packages that are missing
-#   scripts/quickstart.sh build  set up and build build/ (Release)
-# Environment: OGSKEL_JOBS (parallel build/test jobs, default: nproc).
+#                                and the npm test tools (tests/deploy/node_modules)
+#   scripts/quickstart.sh build  set up (Debian packages) and build build/ (Release)
+# Environment: OGSKEL_JOBS (parallel build/test jobs, default: nproc);
+# OGSKEL_CMAKE_ARGS (extra CMake arguments for build/, e.g. -DOGSKEL_BUILD_TESTS=OFF,
+# as the Dockerfile passes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -30,6 +33,26 @@ setup() {
   [ "$(id -u)" -eq 0 ] || sudo="sudo"
   $sudo apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+# setup_test_tools: the npm tools the deploy tests use (tests/deploy/package.json,
+# exact versions from its package-lock.json). Not part of `build`, so the image
+# build needs neither npm nor the npm registry. Debian's `npm` package only when
+# there is no npm at all: nodejs from nodesource ships its own and conflicts with it.
+setup_test_tools() {
+  if ! command -v npm >/dev/null; then
+    log "setup: installing npm"
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    $sudo apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends npm
+  fi
+  # npm ci writes node_modules/.package-lock.json; newer than the lock = up to date.
+  if [ tests/deploy/node_modules/.package-lock.json -nt tests/deploy/package-lock.json ]; then
+    return
+  fi
+  log "setup: npm ci --prefix tests/deploy"
+  npm ci --prefix tests/deploy --no-audit --no-fund --loglevel=error >/dev/null
 }
 
 # build DIR [cmake args...]; BUILD_TARGET=name builds one target only.
@@ -62,6 +85,7 @@ demo() {
 
 test_all() {
   setup
+  setup_test_tools
   build build
   run_tests build
   # The same suite under ASan + UBSan (Debug-free: -O2 keeps it quick, -g for traces).
@@ -82,8 +106,10 @@ test_all() {
 }
 
 case "${1:-}" in
-  setup) setup ;;
-  build) setup; build build ;;
+  setup) setup; setup_test_tools ;;
+  # OGSKEL_CMAKE_ARGS is split on spaces on purpose: several -D arguments.
+  # shellcheck disable=SC2086
+  build) setup; build build ${OGSKEL_CMAKE_ARGS:-} ;;
   demo) demo ;;
   test) test_all ;;
   *) sed -n '2,10p' "$0" >&2; exit 2 ;;

@@ -1,0 +1,52 @@
+// What ogskel-server really accepts: its flags (from --helpfull of the built
+// binary, section server/main.cpp) and the subset main.cpp reads from the
+// environment (kFlagNames), so manifests cannot set a variable the server ignores.
+import { readRepoFile, run } from "./tools.mjs";
+
+// serverFlags returns the flag names (underscore form) that `ogskel-server
+// --helpfull` lists for server/main.cpp.
+export function serverFlags(serverBinary) {
+  const r = run(serverBinary, ["--helpfull"]);
+  if (r.status !== 0 && r.status !== 1) {
+    throw new Error(`${serverBinary} --helpfull failed (${r.status}): ${r.stderr}`);
+  }
+  const text = r.stdout + r.stderr;
+  const flags = [];
+  let inMain = false;
+  for (const line of text.split("\n")) {
+    const section = line.match(/^\s*Flags from (.*):$/);
+    if (section) {
+      inMain = /server\/main\.cpp$/.test(section[1]);
+      continue;
+    }
+    const flag = inMain && line.match(/^\s+--([a-z0-9_]+) \(/);
+    if (flag) flags.push(flag[1]);
+  }
+  if (flags.length === 0) throw new Error(`no server/main.cpp flags in ${serverBinary} --helpfull`);
+  return flags;
+}
+
+// environmentFlags returns kFlagNames from server/main.cpp: the flags that
+// ApplyEnvironment reads as OGSKEL_<NAME>.
+export function environmentFlags() {
+  const source = readRepoFile("server/main.cpp");
+  const list = source.match(/kFlagNames\[\]\s*=\s*\{([^}]*)\}/);
+  if (!list) throw new Error("server/main.cpp: kFlagNames[] not found");
+  return [...list[1].matchAll(/"([a-z0-9_]+)"/g)].map((m) => m[1]);
+}
+
+// serverEnvironmentNames: OGSKEL_<FLAG> for every flag that is both a real
+// flag and read from the environment.
+export function serverEnvironmentNames(serverBinary) {
+  const flags = new Set(serverFlags(serverBinary));
+  return new Set(environmentFlags().filter((f) => flags.has(f)).map((f) => "OGSKEL_" + f.toUpperCase()));
+}
+
+// checkEnvironmentParses runs `ogskel-server --version` with the given
+// OGSKEL_* variables: main() parses every one of them (ApplyEnvironment) before
+// --version exits, so a value of the wrong type fails here (exit 2).
+export function checkEnvironmentParses(serverBinary, env) {
+  const clean = Object.fromEntries(Object.entries(process.env).filter(([k]) => !k.startsWith("OGSKEL_")));
+  const r = run(serverBinary, ["--version"], { env: { ...clean, ...env } });
+  return { ok: r.status === 0, output: (r.stdout + r.stderr).trim() };
+}
