@@ -10,7 +10,7 @@ if(OGSKEL_SANITIZE OR OGSKEL_TSAN OR NOT OGSKEL_BUILD_SERVICE)
 endif()
 
 find_program(OGSKEL_NODE node)
-set(deploy_tests dockerfile image_contents)
+set(deploy_tests dockerfile image_contents compose)
 foreach(name IN LISTS deploy_tests)
   if(OGSKEL_NODE)
     add_test(NAME deploy.${name}

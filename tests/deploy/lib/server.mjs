@@ -50,3 +50,13 @@ export function checkEnvironmentParses(serverBinary, env) {
   const r = run(serverBinary, ["--version"], { env: { ...clean, ...env } });
   return { ok: r.status === 0, output: (r.stdout + r.stderr).trim() };
 }
+
+// Memory a replica needs for a given --memory-budget-bytes: a job holds about
+// 40 bytes per point at the default K at its peak (bench/RESULTS.md), while the
+// budget counts the 12 bytes per buffered point; plus the process itself.
+export const PEAK_BYTES_PER_POINT = 40;
+export const BUFFERED_BYTES_PER_POINT = 12;
+export const PROCESS_BASE_BYTES = 128 * 1024 * 1024;
+export function minimumMemoryBytes(budgetBytes) {
+  return Math.ceil((budgetBytes * PEAK_BYTES_PER_POINT) / BUFFERED_BYTES_PER_POINT) + PROCESS_BASE_BYTES;
+}
