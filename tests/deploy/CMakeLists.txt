@@ -10,7 +10,7 @@ if(OGSKEL_SANITIZE OR OGSKEL_TSAN OR NOT OGSKEL_BUILD_SERVICE)
 endif()
 
 find_program(OGSKEL_NODE node)
-set(deploy_tests dockerfile image_contents compose)
+set(deploy_tests dockerfile image_contents compose k8s_files k8s_rendered)
 foreach(name IN LISTS deploy_tests)
   if(OGSKEL_NODE)
     add_test(NAME deploy.${name}
@@ -25,3 +25,6 @@ foreach(name IN LISTS deploy_tests)
     TIMEOUT 300
     ENVIRONMENT "OGSKEL_CLI=$<TARGET_FILE:ogskel>;OGSKEL_SERVER=$<TARGET_FILE:ogskel-server>;OGSKEL_BUILD_DIR=${CMAKE_BINARY_DIR}")
 endforeach()
+# Without kubectl the rendered check cannot run; it says so and is reported skipped
+# (deploy.k8s_files still validates every file on its own).
+set_tests_properties(deploy.k8s_rendered PROPERTIES SKIP_RETURN_CODE 77)

@@ -13,6 +13,12 @@ export const repoRoot = path.resolve(testDir, "../..");
 // the set-up command when node_modules is missing (static imports would fail
 // with a bare ERR_MODULE_NOT_FOUND before any code runs).
 export async function loadTool(name) {
+  requireTool(name);
+  return import(name);
+}
+
+// requireTool exits 1 with the set-up command when an npm package is missing.
+export function requireTool(name) {
   if (!fs.existsSync(path.join(testDir, "node_modules", name))) {
     console.error(
       `deploy tests: npm package '${name}' is not installed in tests/deploy/node_modules.\n` +
@@ -20,7 +26,6 @@ export async function loadTool(name) {
         "(runs npm ci --prefix tests/deploy)");
     process.exit(1);
   }
-  return import(name);
 }
 
 export function readRepoFile(relative) {
