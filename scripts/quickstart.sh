@@ -112,5 +112,5 @@ case "${1:-}" in
   build) setup; build build ${OGSKEL_CMAKE_ARGS:-} ;;
   demo) demo ;;
   test) test_all ;;
-  *) sed -n '2,10p' "$0" >&2; exit 2 ;;
+  *) sed -n '2,13p' "$0" >&2; exit 2 ;;
 esac
