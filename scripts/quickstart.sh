@@ -107,9 +107,12 @@ test_all() {
 
 case "${1:-}" in
   setup) setup; setup_test_tools ;;
-  # OGSKEL_CMAKE_ARGS is split on spaces on purpose: several -D arguments.
-  # shellcheck disable=SC2086
-  build) setup; build build ${OGSKEL_CMAKE_ARGS:-} ;;
+  build)
+    setup
+    # OGSKEL_CMAKE_ARGS is split on spaces on purpose: several -D arguments.
+    # shellcheck disable=SC2086
+    build build ${OGSKEL_CMAKE_ARGS:-}
+    ;;
   demo) demo ;;
   test) test_all ;;
   *) sed -n '2,13p' "$0" >&2; exit 2 ;;
