@@ -14,6 +14,13 @@ grpc::Status ToGrpcStatus(const absl::Status& status) {
   return grpc::Status(grpc_code, std::string(status.message()));
 }
 
+std::string GrpcCodeName(grpc::StatusCode code) {
+  const int c = static_cast<int>(code);
+  if (c < 0 || c > grpc::StatusCode::UNAUTHENTICATED) return "UNKNOWN";
+  // Abseil's names are gRPC's canonical ones, for the same numeric codes.
+  return absl::StatusCodeToString(static_cast<absl::StatusCode>(c));
+}
+
 absl::Status FromGrpcStatus(const grpc::Status& status) {
   if (status.ok()) return absl::OkStatus();
   const int code = static_cast<int>(status.error_code());
