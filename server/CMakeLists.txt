@@ -1,18 +1,22 @@
 # ogskel_server_lib: the ogskel.v1.Skeletonizer service (gRPC callback API),
-# its worker pool, limits and logging; `ogskel-server`: a thin main() over it.
+# its worker pool, limits, logging and Prometheus metrics; `ogskel-server`: a
+# thin main() over it.
 add_library(ogskel_server_lib STATIC
   src/worker_pool.cpp
   src/job.cpp
   src/logging.cpp
+  src/metrics.cpp
   src/service.cpp
   src/server.cpp
 )
+find_package(prometheus-cpp CONFIG REQUIRED)
 target_include_directories(ogskel_server_lib
   PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ogskel_server_lib
   PUBLIC ogskel_core absl::status absl::statusor
   PRIVATE ogskel_proto_convert ogskel_proto gRPC::grpc++ gRPC::grpc++_reflection
+          prometheus-cpp::core prometheus-cpp::pull
           spdlog::spdlog absl::strings absl::str_format Threads::Threads)
 target_compile_definitions(ogskel_server_lib PRIVATE OGSKEL_VERSION="${PROJECT_VERSION}")
 ogskel_warnings(ogskel_server_lib)

@@ -11,6 +11,7 @@
 #include "grpcpp/grpcpp.h"
 #include "grpcpp/health_check_service_interface.h"
 #include "logging.h"
+#include "metrics.h"
 #include "service.h"
 #include "worker_pool.h"
 
@@ -66,9 +67,16 @@ class Server::Impl {
                                   : std::max(1u, std::thread::hardware_concurrency()),
               options.queue_depth),
         budget_(options.memory_budget_bytes),
-        service_(options, &pool_, &budget_) {}
+        service_(options, &pool_, &budget_, &metrics_) {}
+
+  // The endpoint's sampler reads pool_, budget_ and service_: stop it first.
+  ~Impl() { metrics_.StopServing(); }
 
   absl::Status Start() {
+    if (absl::Status s = StartMetrics(); !s.ok()) {
+      pool_.Shutdown();
+      return s;
+    }
     grpc::EnableDefaultHealthCheckService(true);
     grpc::reflection::InitProtoReflectionServerBuilderPlugin();
     grpc::ServerBuilder builder;
@@ -77,6 +85,7 @@ class Server::Impl {
     builder.RegisterService(&service_);
     server_ = builder.BuildAndStart();
     if (server_ == nullptr || port_ == 0) {
+      metrics_.StopServing();
       pool_.Shutdown();
       return absl::UnavailableError(
           absl::StrCat("cannot listen on --address=", options_.address));
@@ -114,20 +123,46 @@ class Server::Impl {
     server_->Wait();
     pool_.Shutdown();
     server_.reset();
+    metrics_.StopServing();
     LogLine(LogLevel::kInfo, "stopped");
   }
 
   int port() const { return port_; }
   int workers() const { return pool_.workers(); }
-  int metrics_port() const { return metrics_port_; }
+  int metrics_port() const { return metrics_.port(); }
 
  private:
+  // StartMetrics serves /metrics when --metrics-address is set. The load
+  // gauges read the same state as GetServerInfo, at scrape time.
+  absl::Status StartMetrics() {
+    if (options_.metrics_address.empty()) return absl::OkStatus();
+    MetricsConfig config;
+    config.workers = static_cast<std::uint64_t>(pool_.workers());
+    config.queue_capacity = static_cast<std::uint64_t>(pool_.queue_depth());
+    config.memory_budget_bytes = budget_.limit();
+    config.max_points = options_.max_points;
+    absl::Status s = metrics_.Serve(options_.metrics_address, config, [this] {
+      LoadSample sample;
+      sample.queued = pool_.queued();
+      sample.running = pool_.running();
+      sample.calls = service_.calls();
+      sample.memory_used = budget_.used();
+      return sample;
+    });
+    if (!s.ok()) return s;
+    LogLine(LogLevel::kInfo, "metrics")
+        .Str("address", options_.metrics_address)
+        .Num("port", static_cast<std::uint64_t>(metrics_.port()))
+        .Str("path", "/metrics");
+    return absl::OkStatus();
+  }
+
   const ServerOptions options_;
   WorkerPool pool_;
   MemoryBudget budget_;
+  Metrics metrics_;
   SkeletonizerService service_;
   int port_ = 0;
-  int metrics_port_ = 0;
   std::mutex shutdown_mu_;
   std::unique_ptr<grpc::Server> server_;
 };

@@ -1,5 +1,6 @@
 #include "service.h"
 
+#include <chrono>
 #include <optional>
 #include <thread>
 #include <utility>
@@ -27,7 +28,11 @@ using v1::SkeletonizeRequest;
 class CallCore {
  public:
   CallCore(SkeletonizerService* service, grpc::CallbackServerContext* ctx)
-      : service_(service), ctx_(ctx), job_(service->NewJob()), peer_(ctx->peer()) {}
+      : service_(service),
+        ctx_(ctx),
+        job_(service->NewJob()),
+        peer_(ctx->peer()),
+        start_(std::chrono::steady_clock::now()) {}
 
   SkeletonizerService* service() const { return service_; }
   Job& job() { return *job_; }
@@ -36,7 +41,9 @@ class CallCore {
   // queue has room, so a busy server refuses before the upload.
   absl::Status OnMessage(const SkeletonizeRequest& request) {
     const bool had_options = job_->has_options();
+    const std::uint64_t points_before = job_->points();
     absl::Status s = job_->Add(request);
+    service_->metrics()->Received(job_->points() - points_before, request.ByteSizeLong());
     if (s.ok() && !had_options && job_->has_options()) {
       s = service_->pool()->CheckCapacity();
       if (!s.ok()) queue_full_ = true;
@@ -95,17 +102,27 @@ class CallCore {
   void set_stats(const SkeletonStats& stats) { stats_ = stats; }
 
   // BeginFinish returns false when the call was already finished; otherwise
-  // it logs the job and the caller must call Finish() (its last act).
+  // it logs and counts the job and the caller must call Finish() (its last
+  // act).
   bool BeginFinish(const absl::Status& status) {
+    bool submitted;
     {
       std::lock_guard<std::mutex> lock(mu_);
       if (finished_) return false;
       finished_ = true;
+      submitted = submitted_;
     }
     if (queue_full_ && status.code() == absl::StatusCode::kResourceExhausted) {
       ctx_->AddTrailingMetadata("grpc-retry-pushback-ms", "2000");
     }
     Log(status);
+    // A submitted job only finishes the call from its DoneFn, after its queue
+    // time is final. Counted before Finish(), so a client that has its answer
+    // finds it counted.
+    service_->metrics()->JobFinished(
+        v1::ToGrpcStatus(status).error_code(),
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(),
+        submitted ? job_->seconds_queued() : -1.0);
     return true;
   }
 
@@ -149,6 +166,7 @@ class CallCore {
   grpc::CallbackServerContext* const ctx_;
   const std::shared_ptr<Job> job_;
   const std::string peer_;
+  const std::chrono::steady_clock::time_point start_;
   std::optional<SkeletonStats> stats_;  // set on the thread that finishes
   bool queue_full_ = false;             // likewise
 
@@ -389,8 +407,8 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
 }  // namespace
 
 SkeletonizerService::SkeletonizerService(const ServerOptions& options, WorkerPool* pool,
-                                         MemoryBudget* budget)
-    : options_(options), pool_(pool), budget_(budget) {}
+                                         MemoryBudget* budget, Metrics* metrics)
+    : options_(options), pool_(pool), budget_(budget), metrics_(metrics) {}
 
 std::shared_ptr<Job> SkeletonizerService::NewJob() {
   return std::make_shared<Job>(absl::StrCat("job-", next_job_.fetch_add(1)),
@@ -405,6 +423,11 @@ void SkeletonizerService::CallStarted() {
 void SkeletonizerService::CallDone() {
   std::lock_guard<std::mutex> lock(mu_);
   if (--calls_ == 0) calls_cv_.notify_all();
+}
+
+std::uint64_t SkeletonizerService::calls() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return static_cast<std::uint64_t>(calls_);
 }
 
 void SkeletonizerService::WaitForCalls() {

@@ -12,6 +12,7 @@
 #include "absl/base/thread_annotations.h"
 #include "grpcpp/grpcpp.h"
 #include "job.h"
+#include "metrics.h"
 #include "ogskel/server/server.h"
 #include "ogskel/v1/skeletonizer.grpc.pb.h"
 #include "worker_pool.h"
@@ -20,8 +21,9 @@ namespace ogskel::server {
 
 class SkeletonizerService final : public v1::Skeletonizer::CallbackService {
  public:
-  // `pool` and `budget` outlive the service; `options` is copied.
-  SkeletonizerService(const ServerOptions& options, WorkerPool* pool, MemoryBudget* budget);
+  // `pool`, `budget` and `metrics` outlive the service; `options` is copied.
+  SkeletonizerService(const ServerOptions& options, WorkerPool* pool, MemoryBudget* budget,
+                      Metrics* metrics);
 
   grpc::ServerReadReactor<v1::SkeletonizeRequest>* Skeletonize(
       grpc::CallbackServerContext* context, v1::SkeletonizeResponse* response) override;
@@ -33,10 +35,13 @@ class SkeletonizerService final : public v1::Skeletonizer::CallbackService {
 
   // WaitForCalls blocks until every Skeletonize* call has finished (OnDone).
   void WaitForCalls();
+  // calls is the number of Skeletonize* calls being served (not yet OnDone).
+  std::uint64_t calls() const;
 
   // For the reactors.
   std::shared_ptr<Job> NewJob();
   WorkerPool* pool() const { return pool_; }
+  Metrics* metrics() const { return metrics_; }
   void CallStarted();
   void CallDone();
 
@@ -44,8 +49,9 @@ class SkeletonizerService final : public v1::Skeletonizer::CallbackService {
   const ServerOptions options_;
   WorkerPool* const pool_;
   MemoryBudget* const budget_;
+  Metrics* const metrics_;
   std::atomic<std::uint64_t> next_job_{1};
-  std::mutex mu_;
+  mutable std::mutex mu_;
   std::condition_variable calls_cv_;
   int calls_ ABSL_GUARDED_BY(mu_) = 0;
 };
