@@ -1,0 +1,416 @@
+// The /metrics endpoint of an in-process server: scraped over a plain HTTP/1.0
+// GET on a socket, before and after real calls through the raw stub.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <future>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "absl/status/statusor.h"
+#include "grpcpp/grpcpp.h"
+#include "ogskel/server/server.h"
+#include "ogskel/synthetic/shapes.h"
+#include "ogskel/v1/convert.h"
+#include "ogskel/v1/skeletonizer.grpc.pb.h"
+#include "support/gate.h"
+
+namespace ogskel::server {
+namespace {
+
+using ::testing::HasSubstr;
+using v1::SkeletonizeRequest;
+
+// HttpGet fetches http://127.0.0.1:port/path with HTTP/1.0 (the server closes
+// the connection after the answer) and returns the body of a 200 answer.
+absl::StatusOr<std::string> HttpGet(int port, const std::string& path) {
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (fd < 0) return absl::InternalError("socket() failed");
+  timeval timeout{30, 0};  // a hung endpoint fails the test instead of hanging it
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(port));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  if (::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
+    ::close(fd);
+    return absl::UnavailableError("cannot connect to 127.0.0.1:" + std::to_string(port));
+  }
+  const std::string request = "GET " + path + " HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n";
+  if (::send(fd, request.data(), request.size(), MSG_NOSIGNAL) !=
+      static_cast<ssize_t>(request.size())) {
+    ::close(fd);
+    return absl::UnavailableError("send failed");
+  }
+  std::string answer;
+  char buf[4096];
+  ssize_t n;
+  while ((n = ::recv(fd, buf, sizeof buf, 0)) > 0) answer.append(buf, static_cast<size_t>(n));
+  ::close(fd);
+  if (n < 0) return absl::DeadlineExceededError("recv failed or timed out");
+  const std::size_t body = answer.find("\r\n\r\n");
+  if (answer.rfind("HTTP/1.", 0) != 0 || body == std::string::npos) {
+    return absl::InternalError("not an HTTP answer: " + answer.substr(0, 200));
+  }
+  if (answer.find(" 200 ") == std::string::npos || answer.find(" 200 ") > answer.find("\r\n")) {
+    return absl::InternalError("HTTP error: " + answer.substr(0, answer.find("\r\n")));
+  }
+  return answer.substr(body + 4);
+}
+
+// Samples maps each sample of an exposition text, `name{labels}`, to its
+// value; `helped` collects the names that have a non-empty # HELP line.
+struct Samples {
+  std::map<std::string, double> values;
+  std::map<std::string, std::string> help;
+
+  static Samples Parse(const std::string& text) {
+    Samples s;
+    std::istringstream in(text);
+    std::string line;
+    while (std::getline(in, line)) {
+      if (line.rfind("# HELP ", 0) == 0) {
+        const std::string rest = line.substr(7);
+        const std::size_t space = rest.find(' ');
+        s.help[rest.substr(0, space)] = space == std::string::npos ? "" : rest.substr(space + 1);
+        continue;
+      }
+      if (line.empty() || line[0] == '#') continue;
+      const std::size_t space = line.rfind(' ');
+      s.values[line.substr(0, space)] = std::strtod(line.c_str() + space + 1, nullptr);
+    }
+    return s;
+  }
+
+  // At is the value of `key`; a missing sample fails the test.
+  double At(const std::string& key) const {
+    auto it = values.find(key);
+    if (it == values.end()) {
+      ADD_FAILURE() << "no sample " << key;
+      return std::nan("");
+    }
+    return it->second;
+  }
+};
+
+std::string JobsKey(const char* code) { return std::string("ogskel_jobs_total{code=\"") + code + "\"}"; }
+
+// Upload is one job as the messages a client sends: options, then the
+// cloud's points in chunks.
+struct Upload {
+  std::vector<SkeletonizeRequest> messages;
+  std::uint64_t points = 0;
+  std::uint64_t bytes = 0;  // serialized size of all messages
+
+  static Upload Of(synthetic::Shape shape, std::uint64_t points, std::size_t chunk) {
+    synthetic::ScanOptions scan;
+    scan.points = points;
+    scan.seed = points;
+    const std::vector<float> xyz = synthetic::GenerateScan(shape, scan).xyz;
+    Upload u = Options();
+    for (std::size_t i = 0; i < points; i += chunk) {
+      SkeletonizeRequest r;
+      v1::EncodePoints(xyz.data() + 3 * i, std::min<std::size_t>(chunk, points - i), r.mutable_points());
+      u.Add(std::move(r));
+    }
+    u.points = points;
+    return u;
+  }
+
+  // Options is an upload of the options message only.
+  static Upload Options() {
+    Upload u;
+    SkeletonizeRequest r;
+    r.mutable_options()->set_client_job_id("metrics-test");
+    u.Add(std::move(r));
+    return u;
+  }
+
+  void Add(SkeletonizeRequest r) {
+    bytes += r.ByteSizeLong();
+    messages.push_back(std::move(r));
+  }
+};
+
+class MetricsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const char* level = std::getenv("OGSKEL_TEST_LOG_LEVEL");
+    ASSERT_TRUE(ConfigureLogging(level ? level : "off", "text").ok());
+  }
+
+  void StartServer(ServerOptions options) {
+    options.address = "127.0.0.1:0";
+    options.metrics_address = "127.0.0.1:0";
+    auto server = Server::Start(options);
+    ASSERT_TRUE(server.ok()) << server.status();
+    server_ = std::move(*server);
+    ASSERT_GT(server_->metrics_port(), 0);
+    ASSERT_NE(server_->metrics_port(), server_->port());
+    stub_ = v1::Skeletonizer::NewStub(grpc::CreateChannel(
+        "127.0.0.1:" + std::to_string(server_->port()), grpc::InsecureChannelCredentials()));
+  }
+
+  void TearDown() override {
+    gate_.Release();
+    if (server_) server_->Shutdown(std::chrono::seconds(10));
+  }
+
+  Samples Scrape() {
+    absl::StatusOr<std::string> text = HttpGet(server_->metrics_port(), "/metrics");
+    EXPECT_TRUE(text.ok()) << text.status();
+    return Samples::Parse(text.ok() ? *text : "");
+  }
+
+  // ScrapeIdle scrapes until no call is in flight (bounded): a call's end is
+  // counted when its reactor is deleted, just after the client has its answer.
+  Samples ScrapeIdle() {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    for (;;) {
+      Samples s = Scrape();
+      if (s.At("ogskel_jobs_in_flight") == 0 && s.At("ogskel_memory_budget_used_bytes") == 0) {
+        return s;
+      }
+      if (std::chrono::steady_clock::now() > deadline) {
+        ADD_FAILURE() << "the server never went idle";
+        return s;
+      }
+      std::this_thread::yield();
+    }
+  }
+
+  grpc::Status Send(const Upload& upload) {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+    v1::SkeletonizeResponse response;
+    auto writer = stub_->Skeletonize(&ctx, &response);
+    for (const SkeletonizeRequest& m : upload.messages) {
+      if (!writer->Write(m)) break;
+    }
+    writer->WritesDone();
+    return writer->Finish();
+  }
+
+  v1::ServerInfo Info() {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    v1::ServerInfo info;
+    EXPECT_TRUE(stub_->GetServerInfo(&ctx, v1::GetServerInfoRequest(), &info).ok());
+    return info;
+  }
+
+  testing_support::Gate gate_;
+  std::unique_ptr<Server> server_;
+  std::unique_ptr<v1::Skeletonizer::Stub> stub_;
+};
+
+TEST(MetricsOff, NoEndpointByDefault) {
+  ASSERT_TRUE(ConfigureLogging("off", "text").ok());
+  ServerOptions options;
+  options.address = "127.0.0.1:0";
+  options.workers = 1;
+  EXPECT_TRUE(options.metrics_address.empty());
+  auto server = Server::Start(options);
+  ASSERT_TRUE(server.ok()) << server.status();
+  EXPECT_EQ((*server)->metrics_port(), 0);
+}
+
+TEST_F(MetricsTest, CountersMoveByWhatTheCallsDid) {
+  ServerOptions options;
+  options.workers = 2;
+  options.queue_depth = 7;
+  options.max_points = 50'000;
+  options.memory_budget_bytes = 1u << 24;
+  StartServer(options);
+
+  const Samples before = ScrapeIdle();
+  // Every metric is documented, and every code is exported from the start.
+  for (const char* name :
+       {"ogskel_jobs_total", "ogskel_job_duration_seconds", "ogskel_job_queue_wait_seconds",
+        "ogskel_points_received_total", "ogskel_bytes_received_total", "ogskel_queue_depth",
+        "ogskel_jobs_in_flight", "ogskel_workers_busy", "ogskel_workers", "ogskel_queue_capacity",
+        "ogskel_memory_budget_used_bytes", "ogskel_memory_budget_bytes", "ogskel_max_points"}) {
+    SCOPED_TRACE(name);
+    ASSERT_EQ(before.help.count(name), 1u);
+    EXPECT_FALSE(before.help.at(name).empty());
+  }
+  for (const char* code : {"OK", "INVALID_ARGUMENT", "RESOURCE_EXHAUSTED", "UNAUTHENTICATED"}) {
+    EXPECT_EQ(before.At(JobsKey(code)), 0) << code;
+  }
+  EXPECT_EQ(before.At("ogskel_points_received_total"), 0);
+  EXPECT_EQ(before.At("ogskel_job_duration_seconds_count"), 0);
+  EXPECT_EQ(before.At("ogskel_workers"), 2);
+  EXPECT_EQ(before.At("ogskel_queue_capacity"), 7);
+  EXPECT_EQ(before.At("ogskel_memory_budget_bytes"), 1u << 24);
+  EXPECT_EQ(before.At("ogskel_max_points"), 50'000);
+
+  const std::vector<Upload> good = {Upload::Of(synthetic::Shape::kTube, 1500, 500),
+                                    Upload::Of(synthetic::Shape::kRing, 3001, 1000),
+                                    Upload::Of(synthetic::Shape::kY, 2000, 2000)};
+  for (const Upload& u : good) {
+    const grpc::Status s = Send(u);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+  }
+  // A chunk that is not whole points: INVALID_ARGUMENT, no point accepted.
+  Upload bad = Upload::Options();
+  SkeletonizeRequest thirteen;
+  thirteen.set_points(std::string(13, '\0'));
+  bad.Add(thirteen);
+  EXPECT_EQ(Send(bad).error_code(), grpc::INVALID_ARGUMENT);
+
+  const Samples after = ScrapeIdle();
+  EXPECT_EQ(after.At(JobsKey("OK")), 3);
+  EXPECT_EQ(after.At(JobsKey("INVALID_ARGUMENT")), 1);
+  EXPECT_EQ(after.At(JobsKey("RESOURCE_EXHAUSTED")), 0);
+  EXPECT_EQ(after.At(JobsKey("CANCELLED")), 0);
+  EXPECT_EQ(after.At("ogskel_points_received_total"), 1500 + 3001 + 2000);
+  // The server reads every message these streams send, so it counts exactly
+  // the bytes the client serialized.
+  EXPECT_EQ(after.At("ogskel_bytes_received_total"),
+            good[0].bytes + good[1].bytes + good[2].bytes + bad.bytes);
+  EXPECT_GT(after.At("ogskel_bytes_received_total"), 12.0 * (1500 + 3001 + 2000));
+  EXPECT_EQ(after.At("ogskel_job_duration_seconds_count"), 4);
+  EXPECT_EQ(after.At("ogskel_job_duration_seconds_bucket{le=\"+Inf\"}"), 4);
+  EXPECT_GT(after.At("ogskel_job_duration_seconds_sum"), 0);
+  EXPECT_EQ(after.At("ogskel_job_queue_wait_seconds_count"), 3);  // the bad one never queued
+  EXPECT_EQ(after.At("ogskel_queue_depth"), 0);
+  EXPECT_EQ(after.At("ogskel_workers_busy"), 0);
+  EXPECT_EQ(after.At("ogskel_jobs_in_flight"), 0);
+}
+
+TEST_F(MetricsTest, GaugesAgreeWithServerInfoUnderLoad) {
+  ServerOptions options;
+  options.workers = 1;
+  options.queue_depth = 1;
+  options.skeletonize = gate_.Fn();
+  gate_.block = 1;
+  StartServer(options);
+  const Upload upload = Upload::Of(synthetic::Shape::kTube, 1200, 400);
+
+  auto running = std::async(std::launch::async, [&] { return Send(upload); });
+  gate_.WaitStarted(1);
+  // The second waits in the queue, announced by its `accepted` event.
+  grpc::ClientContext stream_ctx;
+  stream_ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+  auto stream = stub_->SkeletonizeStream(&stream_ctx);
+  for (const SkeletonizeRequest& m : upload.messages) ASSERT_TRUE(stream->Write(m));
+  ASSERT_TRUE(stream->WritesDone());
+  v1::SkeletonizeEvent event;
+  ASSERT_TRUE(stream->Read(&event));
+  ASSERT_TRUE(event.has_accepted());
+  // The third is refused: the queue is full.
+  EXPECT_EQ(Send(upload).error_code(), grpc::RESOURCE_EXHAUSTED);
+
+  // Two calls stay in flight (the refused one's end is counted just after
+  // its client has the answer: bounded wait).
+  Samples busy = Scrape();
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (busy.At("ogskel_jobs_in_flight") != 2 && std::chrono::steady_clock::now() < deadline) {
+    busy = Scrape();
+  }
+  const v1::ServerInfo info = Info();
+  EXPECT_EQ(busy.At("ogskel_jobs_in_flight"), 2);
+  EXPECT_EQ(busy.At("ogskel_queue_depth"), 1);
+  EXPECT_EQ(busy.At("ogskel_workers_busy"), 1);
+  EXPECT_EQ(busy.At("ogskel_queue_depth"), info.queued());
+  EXPECT_EQ(busy.At("ogskel_workers_busy"), info.running());
+  EXPECT_EQ(busy.At("ogskel_memory_budget_used_bytes"), info.memory_used_bytes());
+  EXPECT_EQ(busy.At("ogskel_memory_budget_used_bytes"), 2 * 12 * upload.points);
+  EXPECT_EQ(busy.At("ogskel_workers"), info.workers());
+  EXPECT_EQ(busy.At("ogskel_queue_capacity"), info.queue_depth());
+  EXPECT_EQ(busy.At(JobsKey("RESOURCE_EXHAUSTED")), 1);
+  EXPECT_EQ(busy.At(JobsKey("OK")), 0);
+
+  gate_.Release();
+  EXPECT_TRUE(running.get().ok());
+  while (stream->Read(&event)) {
+  }
+  EXPECT_TRUE(stream->Finish().ok());
+  const Samples idle = ScrapeIdle();
+  EXPECT_EQ(idle.At(JobsKey("OK")), 2);  // the stream call counts as a job too
+  EXPECT_EQ(idle.At("ogskel_job_duration_seconds_count"), 3);
+  EXPECT_EQ(idle.At("ogskel_job_queue_wait_seconds_count"), 2);
+  // The refused call was refused at its options, before any point.
+  EXPECT_EQ(idle.At("ogskel_points_received_total"), 2 * upload.points);
+  EXPECT_EQ(idle.At("ogskel_queue_depth"), 0);
+  EXPECT_EQ(idle.At("ogskel_workers_busy"), 0);
+}
+
+TEST_F(MetricsTest, CancelledAndDeadlineExceededAreCountedByCode) {
+  ServerOptions options;
+  options.workers = 1;
+  options.skeletonize = gate_.Fn();
+  gate_.block = 2;  // both jobs are held until their call ends
+  StartServer(options);
+  const Upload upload = Upload::Of(synthetic::Shape::kTube, 900, 300);
+  // Each call is ended only once the gate holds its job, so the server has
+  // surely seen it.
+  auto call = [&](grpc::ClientContext* ctx) {
+    v1::SkeletonizeResponse response;
+    auto writer = stub_->Skeletonize(ctx, &response);
+    for (const SkeletonizeRequest& m : upload.messages) writer->Write(m);
+    writer->WritesDone();
+    return writer->Finish();
+  };
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(2));
+    EXPECT_EQ(call(&ctx).error_code(), grpc::DEADLINE_EXCEEDED);
+    gate_.WaitStarted(1);  // it was held, not refused
+  }
+  {
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+    auto cancelled = std::async(std::launch::async, [&] { return call(&ctx); });
+    gate_.WaitStarted(2);
+    ctx.TryCancel();
+    EXPECT_EQ(cancelled.get().error_code(), grpc::CANCELLED);
+  }
+  const Samples s = ScrapeIdle();
+  EXPECT_EQ(s.At(JobsKey("DEADLINE_EXCEEDED")), 1);
+  EXPECT_EQ(s.At(JobsKey("CANCELLED")), 1);
+  EXPECT_EQ(s.At(JobsKey("OK")), 0);
+  EXPECT_EQ(s.At("ogskel_job_duration_seconds_count"), 2);
+  EXPECT_EQ(s.At("ogskel_job_queue_wait_seconds_count"), 2);
+  EXPECT_EQ(s.At("ogskel_workers_busy"), 0);
+}
+
+TEST_F(MetricsTest, TakenMetricsPortIsAClearStartupError) {
+  ServerOptions options;
+  options.workers = 1;
+  StartServer(options);
+  const std::string taken = "127.0.0.1:" + std::to_string(server_->metrics_port());
+  ServerOptions second;
+  second.address = "127.0.0.1:0";
+  second.workers = 1;
+  second.metrics_address = taken;
+  auto refused = Server::Start(second);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_THAT(refused.status().message(), HasSubstr("--metrics-address=" + taken));
+
+  second.metrics_address = "not-an-address";
+  refused = Server::Start(second);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_THAT(refused.status().message(), HasSubstr("--metrics-address=not-an-address"));
+
+  // The first server's endpoint still answers.
+  EXPECT_EQ(Scrape().At("ogskel_workers"), 1);
+}
+
+}  // namespace
+}  // namespace ogskel::server
