@@ -129,6 +129,11 @@ void Job::Prepare(DoneFn done, ProgressFn progress,
   submitted_ = std::chrono::steady_clock::now();
 }
 
+bool CancelledByDeadline(std::chrono::system_clock::time_point deadline) {
+  return deadline != std::chrono::system_clock::time_point::max() &&
+         std::chrono::system_clock::now() + kDeadlineSlack >= deadline;
+}
+
 bool Job::DeadlinePassed() const {
   return deadline_ != std::chrono::system_clock::time_point::max() &&
          std::chrono::system_clock::now() >= deadline_;
@@ -148,12 +153,14 @@ void Job::Run() {
     result = absl::DeadlineExceededError(absl::StrFormat(
         "the deadline passed while the job waited %.3f s for a worker", seconds_queued_));
   } else if (control_.cancelled()) {
-    result = absl::CancelledError("the job was cancelled before it started");
+    result = CancelledByDeadline(deadline_)
+                 ? absl::DeadlineExceededError("the deadline passed before the job started")
+                 : absl::CancelledError("the job was cancelled before it started");
   } else {
     const PointCloudView cloud{xyz_.data(), static_cast<std::size_t>(points_)};
     result = fn_ ? fn_(cloud, options_, &control_) : skeletonize(cloud, options_, &control_);
     if (!result.ok() && control_.cancelled()) {
-      result = DeadlinePassed()
+      result = CancelledByDeadline(deadline_)
                    ? absl::DeadlineExceededError("the deadline passed while the job was running")
                    : absl::CancelledError("the job was cancelled while running");
     }

@@ -26,6 +26,18 @@ struct JobLimits {
   MemoryBudget* budget = nullptr;
 };
 
+// kDeadlineSlack: a call cancelled less than this before its deadline is
+// taken to have been cancelled by it. gRPC does not say why a call was
+// cancelled, and the server's copy of the deadline (set when the call's
+// headers arrive) lies a little after the client's, so a client's deadline
+// cancels the call just before the server's passes; the client then sees
+// DEADLINE_EXCEEDED, and so should the server's logs and metrics.
+inline constexpr std::chrono::milliseconds kDeadlineSlack{250};
+
+// CancelledByDeadline tells whether a call with `deadline` (time_point::max()
+// for none) that is cancelled now was cancelled by its deadline.
+bool CancelledByDeadline(std::chrono::system_clock::time_point deadline);
+
 class Job final : public PoolTask {
  public:
   // DoneFn receives the result, exactly once, on a worker thread (or the

@@ -92,8 +92,7 @@ class CallCore {
   }
 
   absl::Status CancelStatus() const {
-    if (ctx_->deadline() != std::chrono::system_clock::time_point::max() &&
-        std::chrono::system_clock::now() >= ctx_->deadline()) {
+    if (CancelledByDeadline(ctx_->deadline())) {
       return absl::DeadlineExceededError("the call's deadline passed");
     }
     return absl::CancelledError("the client cancelled the call");
