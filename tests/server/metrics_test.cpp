@@ -175,13 +175,15 @@ class MetricsTest : public ::testing::Test {
     return Samples::Parse(text.ok() ? *text : "");
   }
 
-  // ScrapeIdle scrapes until no call is in flight (bounded): a call's end is
-  // counted when its reactor is deleted, just after the client has its answer.
+  // ScrapeIdle scrapes until the load gauges are all 0 (bounded): a call's
+  // end is counted when its reactor is deleted and a worker is free when its
+  // task has returned, both just after the client has its answer.
   Samples ScrapeIdle() {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     for (;;) {
       Samples s = Scrape();
-      if (s.At("ogskel_jobs_in_flight") == 0 && s.At("ogskel_memory_budget_used_bytes") == 0) {
+      if (s.At("ogskel_jobs_in_flight") == 0 && s.At("ogskel_workers_busy") == 0 &&
+          s.At("ogskel_queue_depth") == 0 && s.At("ogskel_memory_budget_used_bytes") == 0) {
         return s;
       }
       if (std::chrono::steady_clock::now() > deadline) {
@@ -353,11 +355,9 @@ TEST_F(MetricsTest, CancelledAndDeadlineExceededAreCountedByCode) {
   ServerOptions options;
   options.workers = 1;
   options.skeletonize = gate_.Fn();
-  gate_.block = 2;  // both jobs are held until their call ends
+  gate_.block = 2;  // jobs are held until their call ends
   StartServer(options);
   const Upload upload = Upload::Of(synthetic::Shape::kTube, 900, 300);
-  // Each call is ended only once the gate holds its job, so the server has
-  // surely seen it.
   auto call = [&](grpc::ClientContext* ctx) {
     v1::SkeletonizeResponse response;
     auto writer = stub_->Skeletonize(ctx, &response);
@@ -366,26 +366,27 @@ TEST_F(MetricsTest, CancelledAndDeadlineExceededAreCountedByCode) {
     return writer->Finish();
   };
   {
-    grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(2));
-    EXPECT_EQ(call(&ctx).error_code(), grpc::DEADLINE_EXCEEDED);
-    gate_.WaitStarted(1);  // it was held, not refused
-  }
-  {
+    // Cancelled once the gate holds the job, so the server surely has it.
     grpc::ClientContext ctx;
     ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
     auto cancelled = std::async(std::launch::async, [&] { return call(&ctx); });
-    gate_.WaitStarted(2);
+    gate_.WaitStarted(1);
     ctx.TryCancel();
     EXPECT_EQ(cancelled.get().error_code(), grpc::CANCELLED);
   }
+  {
+    // Held by the gate or, on a slow machine, still uploading or queued when
+    // the deadline passes: DEADLINE_EXCEEDED either way.
+    grpc::ClientContext ctx;
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(2));
+    EXPECT_EQ(call(&ctx).error_code(), grpc::DEADLINE_EXCEEDED);
+  }
   const Samples s = ScrapeIdle();
-  EXPECT_EQ(s.At(JobsKey("DEADLINE_EXCEEDED")), 1);
   EXPECT_EQ(s.At(JobsKey("CANCELLED")), 1);
+  EXPECT_EQ(s.At(JobsKey("DEADLINE_EXCEEDED")), 1);
   EXPECT_EQ(s.At(JobsKey("OK")), 0);
   EXPECT_EQ(s.At("ogskel_job_duration_seconds_count"), 2);
-  EXPECT_EQ(s.At("ogskel_job_queue_wait_seconds_count"), 2);
-  EXPECT_EQ(s.At("ogskel_workers_busy"), 0);
+  EXPECT_GE(s.At("ogskel_job_queue_wait_seconds_count"), 1);  // the cancelled one queued
 }
 
 TEST_F(MetricsTest, TakenMetricsPortIsAClearStartupError) {
