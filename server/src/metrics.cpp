@@ -140,7 +140,7 @@ class Metrics::Impl {
       // civetweb (inside the Exposer) throws when it cannot bind.
       return absl::UnavailableError(absl::StrCat(
           "cannot serve metrics on --metrics-address=", address,
-          " (an IP address and port, e.g. 0.0.0.0:9090; is the port free?): ", e.what()));
+          " (host:port, e.g. 0.0.0.0:9090; is the port free and the address this host's?): ", e.what()));
     }
     exposer_->RegisterCollectable(registry_);
     exposer_->RegisterCollectable(gauges_);

@@ -68,7 +68,7 @@ class Metrics {
   // never reached the queue (refused during upload, or cancelled before).
   void JobFinished(grpc::StatusCode code, double seconds, double queue_wait_seconds);
 
-  // Serve starts the HTTP endpoint /metrics on `address` (ip:port, port 0
+  // Serve starts the HTTP endpoint /metrics on `address` (host:port, port 0
   // picks one; see port()). `sample` is called on the endpoint's threads at
   // each scrape and must stay callable until StopServing(). Unavailable,
   // naming the address, when it cannot be bound. Call at most once.
