@@ -259,8 +259,8 @@ class Parser {
       SkipSpace();
       if (pos_ >= s_.size() || s_[pos_] != ':') return Error("expected ':' after an object key");
       ++pos_;
-      v->members.emplace_back(std::move(key), JsonValue{});
-      st = ParseValue(&v->members.back().second, depth + 1);
+      v->members.push_back(JsonMember{std::move(key), JsonValue{}});
+      st = ParseValue(&v->members.back().value, depth + 1);
       if (!st.ok()) return st;
       SkipSpace();
       if (pos_ >= s_.size()) return Error("unterminated object");
@@ -284,7 +284,7 @@ class Parser {
 
 const JsonValue* JsonValue::Get(std::string_view key) const {
   for (const auto& m : members) {
-    if (m.first == key) return &m.second;
+    if (m.key == key) return &m.value;
   }
   return nullptr;
 }

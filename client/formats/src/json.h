@@ -4,12 +4,13 @@
 #include <cstdint>
 #include <string>
 #include <string_view>
-#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
 
 namespace ogskel::io::internal {
+
+struct JsonMember;
 
 struct JsonValue {
   enum class Type { kNull, kBool, kNumber, kString, kArray, kObject };
@@ -18,12 +19,19 @@ struct JsonValue {
   double number = 0;
   std::string text;  // kString: the decoded string; kNumber: the literal as written
   std::vector<JsonValue> items;                            // kArray
-  std::vector<std::pair<std::string, JsonValue>> members;  // kObject, in file order
+  // kObject, in file order. Not std::pair<std::string, JsonValue>: a pair of
+  // a still-incomplete type is undefined, and clang with libstdc++ rejects it.
+  std::vector<JsonMember> members;
 
   // Member `key` of an object, or null.
   const JsonValue* Get(std::string_view key) const;
   // The number as an unsigned integer; false when it is not one (or too big).
   bool AsU64(std::uint64_t* v) const;
+};
+
+struct JsonMember {
+  std::string key;
+  JsonValue value;
 };
 
 std::string_view JsonTypeName(JsonValue::Type type);
