@@ -20,6 +20,7 @@ option(OGSKEL_BUILD_SERVICE "Build the gRPC service and client (needs gRPC, Prot
 option(OGSKEL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(OGSKEL_TSAN "Build with ThreadSanitizer" OFF)
 option(OGSKEL_WERROR "Treat warnings as errors" OFF)
+option(OGSKEL_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang only)" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -32,6 +33,24 @@ endif()
 
 if(OGSKEL_SANITIZE AND OGSKEL_TSAN)
   message(FATAL_ERROR "OGSKEL_SANITIZE and OGSKEL_TSAN cannot be combined")
+endif()
+if(OGSKEL_FUZZ AND (OGSKEL_SANITIZE OR OGSKEL_TSAN))
+  message(FATAL_ERROR "OGSKEL_FUZZ already builds with ASan + UBSan: use a separate build "
+                      "directory without OGSKEL_SANITIZE / OGSKEL_TSAN")
+endif()
+if(OGSKEL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "OGSKEL_FUZZ needs clang with libFuzzer (found ${CMAKE_CXX_COMPILER_ID}): "
+                        "install it with `scripts/quickstart.sh setup` (packages clang, "
+                        "libclang-rt-14-dev) and configure a fresh build directory with "
+                        "CC=clang CXX=clang++")
+  endif()
+  # Every library gets coverage instrumentation and the sanitizers, so the
+  # fuzzers see into the parsers; only the harnesses link libFuzzer's main
+  # (-fsanitize=fuzzer, tests/fuzz/CMakeLists.txt).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 if(OGSKEL_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
