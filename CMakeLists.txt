@@ -39,6 +39,9 @@ if(OGSKEL_FUZZ AND (OGSKEL_SANITIZE OR OGSKEL_TSAN))
                       "directory without OGSKEL_SANITIZE / OGSKEL_TSAN")
 endif()
 if(OGSKEL_FUZZ)
+  if(NOT OGSKEL_BUILD_TESTS)
+    message(FATAL_ERROR "OGSKEL_FUZZ needs OGSKEL_BUILD_TESTS=ON (the fuzzers live in tests/fuzz)")
+  endif()
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "OGSKEL_FUZZ needs clang with libFuzzer (found ${CMAKE_CXX_COMPILER_ID}): "
                         "install it with `scripts/quickstart.sh setup` (packages clang, "

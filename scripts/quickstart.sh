@@ -4,7 +4,8 @@
 #                                write the skeleton (JSON) and a picture (PNG) to out/demo/
 #   scripts/quickstart.sh test   set up, build, run the whole test suite, then run it
 #                                again under AddressSanitizer + UndefinedBehaviorSanitizer,
-#                                and the server tests under ThreadSanitizer
+#                                the server tests under ThreadSanitizer, and each
+#                                fuzzer (tests/fuzz) for a few seconds
 #   scripts/quickstart.sh setup  only install the Debian 12 packages that are missing
 #   scripts/quickstart.sh build  set up and build build/ (Release)
 # Environment: OGSKEL_JOBS (parallel build/test jobs, default: nproc).
@@ -78,6 +79,10 @@ test_all() {
   BUILD_TARGET=server_tests build build-tsan -DOGSKEL_TSAN=ON -DOGSKEL_BUILD_BENCH=OFF
   TSAN_OPTIONS="suppressions=$PWD/tests/server/tsan.supp halt_on_error=1" \
     run_tests build-tsan -R '^server_tests[.]'
+  # The libFuzzer harnesses (tests/fuzz, clang + ASan + UBSan): a short run of
+  # each over its seed corpus; any crash, leak or sanitizer report fails.
+  CC=clang CXX=clang++ BUILD_TARGET=ogskel_fuzzers build build-fuzz -DOGSKEL_FUZZ=ON -DOGSKEL_BUILD_BENCH=OFF
+  run_tests build-fuzz -L fuzz
   log "test: all suites passed"
 }
 
