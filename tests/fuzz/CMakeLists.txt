@@ -11,6 +11,24 @@ if(NOT TARGET ogskel_proto_convert)
                       "the seed generator use the generated protobuf code)")
 endif()
 
+# clang without its runtime package links -fsanitize=fuzzer with an obscure
+# "cannot find libclang_rt.fuzzer" error; say what to install instead.
+include(CheckCXXSourceCompiles)
+set(CMAKE_REQUIRED_FLAGS -fsanitize=fuzzer,address,undefined)
+set(CMAKE_REQUIRED_LINK_OPTIONS -fsanitize=fuzzer,address,undefined)
+check_cxx_source_compiles([=[
+#include <cstddef>
+#include <cstdint>
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }
+]=] OGSKEL_HAVE_LIBFUZZER)
+unset(CMAKE_REQUIRED_FLAGS)
+unset(CMAKE_REQUIRED_LINK_OPTIONS)
+if(NOT OGSKEL_HAVE_LIBFUZZER)
+  message(FATAL_ERROR "OGSKEL_FUZZ: ${CMAKE_CXX_COMPILER} cannot link a libFuzzer binary "
+                      "(-fsanitize=fuzzer,address,undefined); install clang's runtime with "
+                      "`scripts/quickstart.sh setup` (package libclang-rt-14-dev)")
+endif()
+
 set(OGSKEL_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzzer runs as a ctest test")
 set(seeds_dir ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 set(corpus_dir ${CMAKE_CURRENT_BINARY_DIR}/corpus)
