@@ -87,7 +87,9 @@ demo() {
 test_all() {
   setup
   setup_test_tools
-  build build
+  # Tests ON explicitly: a cached OGSKEL_CMAKE_ARGS=-DOGSKEL_BUILD_TESTS=OFF
+  # build (the image's) must not leave build/ without tests.
+  build build -DOGSKEL_BUILD_TESTS=ON
   run_tests build
   # The same suite under ASan + UBSan (Debug-free: -O2 keeps it quick, -g for traces).
   build build-asan -DOGSKEL_SANITIZE=ON -DOGSKEL_BUILD_BENCH=OFF
