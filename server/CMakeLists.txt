@@ -1,6 +1,10 @@
 # ogskel_server_lib: the ogskel.v1.Skeletonizer service (gRPC callback API),
 # its worker pool, limits and logging; `ogskel-server`: a thin main() over it.
+# OpenSSL (the library gRPC itself uses on Debian) parses the TLS files up
+# front and hashes bearer tokens.
+find_package(OpenSSL REQUIRED)
 add_library(ogskel_server_lib STATIC
+  src/auth.cpp
   src/worker_pool.cpp
   src/job.cpp
   src/logging.cpp
@@ -13,7 +17,7 @@ target_include_directories(ogskel_server_lib
 target_link_libraries(ogskel_server_lib
   PUBLIC ogskel_core absl::status absl::statusor
   PRIVATE ogskel_proto_convert ogskel_proto gRPC::grpc++ gRPC::grpc++_reflection
-          spdlog::spdlog absl::strings absl::str_format Threads::Threads)
+          spdlog::spdlog absl::strings absl::str_format OpenSSL::Crypto Threads::Threads)
 target_compile_definitions(ogskel_server_lib PRIVATE OGSKEL_VERSION="${PROJECT_VERSION}")
 ogskel_warnings(ogskel_server_lib)
 

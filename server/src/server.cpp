@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <climits>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "auth.h"
 #include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/grpcpp.h"
 #include "grpcpp/health_check_service_interface.h"
@@ -68,11 +70,28 @@ class Server::Impl {
         budget_(options.memory_budget_bytes),
         service_(options, &pool_, &budget_) {}
 
-  absl::Status Start() {
+  // Start serves with TLS when `tls` is set (mutual TLS when it has a client
+  // CA) and requires `auth`'s token when set. The PEM strings are handed to
+  // gRPC and not kept here.
+  absl::Status Start(std::optional<TlsFiles> tls, std::optional<BearerAuth> auth) {
+    const bool use_tls = tls.has_value();
+    const bool mtls = use_tls && !tls->client_ca.empty();
+    const bool use_auth = auth.has_value();
+    std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
+    if (tls) {
+      grpc::SslServerCredentialsOptions ssl(
+          mtls ? GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY
+               : GRPC_SSL_DONT_REQUEST_CLIENT_CERTIFICATE);
+      ssl.pem_root_certs = std::move(tls->client_ca);
+      ssl.pem_key_cert_pairs.push_back({std::move(tls->private_key), std::move(tls->cert_chain)});
+      credentials = grpc::SslServerCredentials(ssl);
+      tls.reset();
+    }
+    if (auth) service_.RequireToken(std::move(*auth));
     grpc::EnableDefaultHealthCheckService(true);
     grpc::reflection::InitProtoReflectionServerBuilderPlugin();
     grpc::ServerBuilder builder;
-    builder.AddListeningPort(options_.address, grpc::InsecureServerCredentials(), &port_);
+    builder.AddListeningPort(options_.address, credentials, &port_);
     builder.SetMaxReceiveMessageSize(static_cast<int>(options_.max_message_bytes));
     builder.RegisterService(&service_);
     server_ = builder.BuildAndStart();
@@ -95,7 +114,11 @@ class Server::Impl {
         .Num("queue_depth", static_cast<std::uint64_t>(pool_.queue_depth()))
         .Num("max_points", options_.max_points)
         .Num("max_message_bytes", options_.max_message_bytes)
-        .Num("memory_budget_bytes", options_.memory_budget_bytes);
+        .Num("memory_budget_bytes", options_.memory_budget_bytes)
+        // Whether, never with what: no file content goes to the log.
+        .Bool("tls", use_tls)
+        .Bool("mtls", mtls)
+        .Bool("auth", use_auth);
     return absl::OkStatus();
   }
 
@@ -134,8 +157,23 @@ class Server::Impl {
 
 absl::StatusOr<std::unique_ptr<Server>> Server::Start(const ServerOptions& options) {
   if (absl::Status s = ValidateServerOptions(options); !s.ok()) return s;
+  // The files are read and checked before anything starts, so a bad one is a
+  // clear InvalidArgument rather than a failed bind or handshake later.
+  std::optional<TlsFiles> tls;
+  if (!options.tls_cert_file.empty()) {
+    absl::StatusOr<TlsFiles> files =
+        LoadTlsFiles(options.tls_cert_file, options.tls_key_file, options.tls_client_ca_file);
+    if (!files.ok()) return files.status();
+    tls = std::move(*files);
+  }
+  std::optional<BearerAuth> auth;
+  if (!options.auth_token_file.empty()) {
+    absl::StatusOr<BearerAuth> a = BearerAuth::FromFile(options.auth_token_file);
+    if (!a.ok()) return a.status();
+    auth = std::move(*a);
+  }
   auto impl = std::make_unique<Impl>(options);
-  if (absl::Status s = impl->Start(); !s.ok()) return s;
+  if (absl::Status s = impl->Start(std::move(tls), std::move(auth)); !s.ok()) return s;
   return std::unique_ptr<Server>(new Server(std::move(impl)));
 }
 

@@ -386,6 +386,21 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
   double last_fraction_ ABSL_GUARDED_BY(mu_) = -1.0;
 };
 
+// Rejected*Reactor end a call at once with `status` and read nothing: a
+// refused client's upload is never buffered.
+class RejectedReadReactor final : public grpc::ServerReadReactor<SkeletonizeRequest> {
+ public:
+  explicit RejectedReadReactor(const absl::Status& status) { Finish(v1::ToGrpcStatus(status)); }
+  void OnDone() override { delete this; }
+};
+
+class RejectedBidiReactor final
+    : public grpc::ServerBidiReactor<SkeletonizeRequest, SkeletonizeEvent> {
+ public:
+  explicit RejectedBidiReactor(const absl::Status& status) { Finish(v1::ToGrpcStatus(status)); }
+  void OnDone() override { delete this; }
+};
+
 }  // namespace
 
 SkeletonizerService::SkeletonizerService(const ServerOptions& options, WorkerPool* pool,
@@ -412,19 +427,51 @@ void SkeletonizerService::WaitForCalls() {
   calls_cv_.wait(lock, [this]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) { return calls_ == 0; });
 }
 
+absl::Status SkeletonizerService::Authenticate(grpc::CallbackServerContext* context,
+                                               const char* method) const {
+  if (!auth_) return absl::OkStatus();
+  // Header names arrive lower-cased; a repeated header counts by its first
+  // value (gRPC joins nothing for us).
+  std::optional<std::string_view> authorization;
+  const auto& metadata = context->client_metadata();
+  if (auto it = metadata.find("authorization"); it != metadata.end()) {
+    authorization.emplace(it->second.data(), it->second.size());
+  }
+  absl::Status status = auth_->Check(authorization);
+  if (!status.ok()) {
+    LogLine(LogLevel::kWarn, "auth")
+        .Str("method", method)
+        .Str("peer", context->peer())
+        .Str("code", absl::StatusCodeToString(status.code()))
+        .Str("message", std::string(status.message()));
+  }
+  return status;
+}
+
 grpc::ServerReadReactor<SkeletonizeRequest>* SkeletonizerService::Skeletonize(
     grpc::CallbackServerContext* context, v1::SkeletonizeResponse* response) {
+  if (absl::Status s = Authenticate(context, "Skeletonize"); !s.ok()) {
+    return new RejectedReadReactor(s);
+  }
   return new SkeletonizeReactor(this, context, response);
 }
 
 grpc::ServerBidiReactor<SkeletonizeRequest, SkeletonizeEvent>*
 SkeletonizerService::SkeletonizeStream(grpc::CallbackServerContext* context) {
+  if (absl::Status s = Authenticate(context, "SkeletonizeStream"); !s.ok()) {
+    return new RejectedBidiReactor(s);
+  }
   return new StreamReactor(this, context);
 }
 
 grpc::ServerUnaryReactor* SkeletonizerService::GetServerInfo(
     grpc::CallbackServerContext* context, const v1::GetServerInfoRequest* /*request*/,
     v1::ServerInfo* response) {
+  if (absl::Status s = Authenticate(context, "GetServerInfo"); !s.ok()) {
+    grpc::ServerUnaryReactor* reactor = context->DefaultReactor();
+    reactor->Finish(v1::ToGrpcStatus(s));
+    return reactor;
+  }
   response->set_version(Version());
   v1::Limits* limits = response->mutable_limits();
   limits->set_max_points(options_.max_points);

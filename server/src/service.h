@@ -7,9 +7,11 @@
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "absl/base/thread_annotations.h"
+#include "auth.h"
 #include "grpcpp/grpcpp.h"
 #include "job.h"
 #include "ogskel/server/server.h"
@@ -31,6 +33,12 @@ class SkeletonizerService final : public v1::Skeletonizer::CallbackService {
                                           const v1::GetServerInfoRequest* request,
                                           v1::ServerInfo* response) override;
 
+  // RequireToken makes every call of the service (not health, not
+  // reflection) carry `authorization: Bearer <token>`; without it, or with a
+  // wrong one, the call ends at once with UNAUTHENTICATED, before any of its
+  // upload is read. Call before the server starts.
+  void RequireToken(BearerAuth auth) { auth_.emplace(std::move(auth)); }
+
   // WaitForCalls blocks until every Skeletonize* call has finished (OnDone).
   void WaitForCalls();
 
@@ -41,9 +49,14 @@ class SkeletonizerService final : public v1::Skeletonizer::CallbackService {
   void CallDone();
 
  private:
+  // Authenticate checks the call's token (OK when none is required) and logs
+  // a refusal: the peer and the reason, never the header.
+  absl::Status Authenticate(grpc::CallbackServerContext* context, const char* method) const;
+
   const ServerOptions options_;
   WorkerPool* const pool_;
   MemoryBudget* const budget_;
+  std::optional<BearerAuth> auth_;  // set before the server starts
   std::atomic<std::uint64_t> next_job_{1};
   std::mutex mu_;
   std::condition_variable calls_cv_;
