@@ -8,6 +8,7 @@ add_library(ogskel_cli_lib STATIC
   font.cpp
   render.cpp
   progress.cpp
+  remote_args.cpp
   cmd_skeletonize.cpp
   cmd_render.cpp
   cmd_info.cpp

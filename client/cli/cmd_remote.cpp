@@ -8,17 +8,19 @@
 #include "commands.h"
 #include "common.h"
 #include "ogskel/client/client.h"
+#include "remote_args.h"
 
 namespace ogskel::cli {
 namespace {
 
-// ParseRemote parses --server and --timeout and makes the client; false with *code set
-// (usage error, or --help shown).
+// ParseRemote parses --server, --timeout and the TLS/token options and makes
+// the client; false with *code set (usage error, or --help shown).
 bool ParseRemote(const char* cmd, const std::vector<std::string>& argv, const char* help,
                  std::unique_ptr<Client>* client, CallOptions* call, int* code) {
   Args args;
-  if (!ParseCommandLine(cmd, {{"server", 0, true}, {"timeout", 0, true}}, argv, &args, code))
-    return false;
+  std::vector<OptionSpec> specs = {{"server", 0, true}, {"timeout", 0, true}};
+  for (OptionSpec& spec : SecuritySpecs()) specs.push_back(std::move(spec));
+  if (!ParseCommandLine(cmd, specs, argv, &args, code)) return false;
   if (args.Has("help")) {
     std::fputs(help, stdout);
     *code = kExitOk;
@@ -39,7 +41,9 @@ bool ParseRemote(const char* cmd, const std::vector<std::string>& argv, const ch
     return false;
   }
   call->timeout = std::chrono::milliseconds(static_cast<long long>(*timeout * 1000));
-  auto c = Client::Create(*server);
+  ClientOptions options;
+  ApplySecurityOptions(args, &options);
+  auto c = Client::Create(*server, options);
   if (!c.ok()) {
     *code = UsageError(cmd, c.status());
     return false;
@@ -51,24 +55,27 @@ bool ParseRemote(const char* cmd, const std::vector<std::string>& argv, const ch
 }  // namespace
 
 const char kHealthHelp[] =
-    "Usage: ogskel health --server ADDR [--timeout S]\n"
+    "Usage: ogskel health --server ADDR [--timeout S] [TLS options]\n"
     "\n"
     "Asks the service at ADDR for its health (grpc.health.v1). Prints the status;\n"
-    "exit code 0 when it is SERVING, 1 otherwise (not serving, unreachable).\n"
+    "exit code 0 when it is SERVING, 1 otherwise (not serving, unreachable). Health\n"
+    "needs no token, but a TLS server needs --tls or --tls-ca.\n"
     "\n"
     "Options:\n"
     "  --server ADDR            host:port, dns:///name:port or ipv4:a:p,b:p\n"
     "  --timeout S              seconds to wait for the answer (default 10)\n"
+    OGSKEL_CLI_SECURITY_HELP
     "  -h, --help               show this help\n";
 
 const char kServerInfoHelp[] =
-    "Usage: ogskel server-info --server ADDR [--timeout S]\n"
+    "Usage: ogskel server-info --server ADDR [--timeout S] [TLS and token options]\n"
     "\n"
     "Prints the version, limits, workers and current queue of the service at ADDR.\n"
     "\n"
     "Options:\n"
     "  --server ADDR            host:port, dns:///name:port or ipv4:a:p,b:p\n"
     "  --timeout S              seconds to wait for the answer (default 10)\n"
+    OGSKEL_CLI_SECURITY_HELP
     "  -h, --help               show this help\n";
 
 int RunHealth(const std::vector<std::string>& argv) {
@@ -92,7 +99,8 @@ int RunServerInfo(const std::vector<std::string>& argv) {
   if (!ParseRemote("server-info", argv, kServerInfoHelp, &client, &call, &code)) return code;
   absl::StatusOr<ServerInfo> info = client->GetServerInfo(call);
   if (!info.ok()) {
-    return Failure(absl::StrFormat("%s: %s", client->target(), info.status().ToString()));
+    return Failure(absl::StrFormat("%s: %s", client->target(),
+                                   ExplainRemoteError(info.status()).ToString()));
   }
   std::printf(
       "server:              %s\n"

@@ -16,6 +16,7 @@
 #include "ogskel/formats/point_cloud_io.h"
 #include "ogskel/formats/skeleton_io.h"
 #include "progress.h"
+#include "remote_args.h"
 #ifdef OGSKEL_WITH_SERVICE
 #include "ogskel/client/client.h"
 #endif
@@ -64,6 +65,8 @@ const char kSkeletonizeHelp[] =
     "  --jobs N                 with --server: inputs in flight at once (default 1)\n"
     "  --timeout S              with --server: deadline per input, seconds, retries\n"
     "                           included (default 600)\n"
+    "With --server, the connection's security:\n"
+    OGSKEL_CLI_SECURITY_HELP
     "  -h, --help               show this help\n"
     "\n"
     "After each file a summary line goes to stderr; a progress bar is shown when stderr\n"
@@ -72,19 +75,18 @@ const char kSkeletonizeHelp[] =
 int RunSkeletonize(const std::vector<std::string>& argv) {
   Args args;
   int code = 0;
-  if (!ParseCommandLine(kCmd,
-                        {{"output", 'o', true},
-                         {"format", 0, true},
-                         {"k", 0, true},
-                         {"raw", 0, false},
-                         {"labels", 0, true},
-                         {"input-format", 0, true},
-                         {"quiet", 'q', false},
-                         {"server", 0, true},
-                         {"jobs", 0, true},
-                         {"timeout", 0, true}},
-                        argv, &args, &code))
-    return code;
+  std::vector<OptionSpec> specs = {{"output", 'o', true},
+                                   {"format", 0, true},
+                                   {"k", 0, true},
+                                   {"raw", 0, false},
+                                   {"labels", 0, true},
+                                   {"input-format", 0, true},
+                                   {"quiet", 'q', false},
+                                   {"server", 0, true},
+                                   {"jobs", 0, true},
+                                   {"timeout", 0, true}};
+  for (OptionSpec& spec : SecuritySpecs()) specs.push_back(std::move(spec));
+  if (!ParseCommandLine(kCmd, specs, argv, &args, &code)) return code;
   if (args.Has("help")) {
     std::fputs(kSkeletonizeHelp, stdout);
     return kExitOk;
@@ -171,6 +173,8 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
   if (!timeout.ok()) return UsageError(kCmd, timeout.status());
   if (!server && (args.Has("jobs") || args.Has("timeout")))
     return UsageError(kCmd, "--jobs and --timeout need --server");
+  if (!server && HasSecurityOption(args))
+    return UsageError(kCmd, "--tls, --tls-* and --auth-token-file need --server");
 
   const bool quiet = args.Has("quiet");
   const bool terminal = !quiet && ProgressBar::StderrIsTerminal();
@@ -209,7 +213,9 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
 
   if (server) {
 #ifdef OGSKEL_WITH_SERVICE
-    absl::StatusOr<std::unique_ptr<Client>> client = Client::Create(*server);
+    ClientOptions client_options;
+    ApplySecurityOptions(args, &client_options);
+    absl::StatusOr<std::unique_ptr<Client>> client = Client::Create(*server, client_options);
     if (!client.ok()) return UsageError(kCmd, client.status());
     // Up to --jobs calls in flight over the one channel; results are written
     // in input order.
@@ -224,7 +230,8 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
     auto complete_oldest = [&] {
       InFlight f = std::move(flight.front());
       flight.pop_front();
-      const absl::StatusOr<Skeleton> skeleton = f.result.get();
+      absl::StatusOr<Skeleton> skeleton = f.result.get();
+      if (!skeleton.ok()) skeleton = ExplainRemoteError(skeleton.status());
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - f.start).count();
       if (f.bar) f.bar->Finish();

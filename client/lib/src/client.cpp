@@ -5,13 +5,18 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cerrno>
 #include <cmath>
 #include <condition_variable>
+#include <cstdio>
+#include <cstring>
 #include <map>
 #include <random>
 #include <thread>
 #include <utility>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
@@ -73,6 +78,8 @@ Clock::time_point DeadlineOf(const CallOptions& call) {
   return Clock::now() + call.timeout;
 }
 
+// Retryable: only a busy or unreachable server is worth another attempt;
+// UNAUTHENTICATED in particular is not (the same token would be sent again).
 bool Retryable(absl::StatusCode code) {
   return code == absl::StatusCode::kUnavailable || code == absl::StatusCode::kResourceExhausted;
 }
@@ -152,9 +159,11 @@ class Scheduler {
 
 class Client::Impl {
  public:
-  Impl(std::string target, ClientOptions options, std::shared_ptr<grpc::Channel> channel)
+  Impl(std::string target, ClientOptions options, std::shared_ptr<grpc::Channel> channel,
+       std::string authorization)
       : target_(std::move(target)),
         options_(std::move(options)),
+        authorization_(std::move(authorization)),
         channel_(std::move(channel)),
         stub_(v1::Skeletonizer::NewStub(channel_)),
         health_(grpc::health::v1::Health::NewStub(channel_)),
@@ -193,8 +202,16 @@ class Client::Impl {
     return std::chrono::milliseconds(static_cast<long long>(std::max(0.0, ms * factor)));
   }
 
+  // Prepare sets what every attempt's context carries: the deadline and the
+  // token.
+  void Prepare(Clock::time_point deadline, grpc::ClientContext* ctx) const {
+    ctx->set_deadline(deadline);
+    if (!authorization_.empty()) ctx->AddMetadata("authorization", authorization_);
+  }
+
   const std::string target_;
   const ClientOptions options_;
+  const std::string authorization_;  // "Bearer <token>", or empty
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::Skeletonizer::Stub> stub_;
   std::unique_ptr<grpc::health::v1::Health::Stub> health_;
@@ -271,7 +288,7 @@ class Attempt : public grpc::ClientBidiReactor<v1::SkeletonizeRequest, v1::Skele
 
   void Start(std::shared_ptr<Attempt> self) {
     self_ = std::move(self);
-    ctx_.set_deadline(call_->deadline());
+    call_->impl()->Prepare(call_->deadline(), &ctx_);
     call_->impl()->stub_->async()->SkeletonizeStream(&ctx_, this);
     *request_.mutable_options() = call_->options();
     StartWrite(&request_);
@@ -439,8 +456,93 @@ void Call::Finish(absl::StatusOr<Skeleton> result) {
   impl->CallEnded();  // last: the client may be destroyed from here on
 }
 
-void SetDeadline(const CallOptions& call, grpc::ClientContext* ctx) {
-  ctx->set_deadline(DeadlineOf(call));
+// ReadSmallFile reads a PEM or token file for Create; errors name `what` and
+// the path, never the content. The size cap stops a wrong path such as
+// /dev/zero from being read forever.
+absl::StatusOr<std::string> ReadSmallFile(const char* what, const std::string& path) {
+  constexpr std::size_t kMaxBytes = 1u << 20;
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
+  if (!f) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, " ", path, ": cannot open: ", std::strerror(errno)));
+  }
+  std::string data(kMaxBytes + 1, '\0');
+  data.resize(std::fread(data.data(), 1, data.size(), f.get()));
+  if (std::ferror(f.get()))
+    return absl::InvalidArgumentError(absl::StrCat(what, " ", path, ": cannot read"));
+  if (data.size() > kMaxBytes)
+    return absl::InvalidArgumentError(absl::StrCat(what, " ", path, ": larger than 1 MiB"));
+  if (data.empty()) return absl::InvalidArgumentError(absl::StrCat(what, " ", path, ": empty file"));
+  return data;
+}
+
+// ReadPem reads a PEM file and checks that it holds a block whose label ends
+// in `label` ("CERTIFICATE", "PRIVATE KEY"). Only a first check: gRPC parses
+// the files when it connects and fails the call with UNAVAILABLE if they
+// are broken in another way.
+absl::StatusOr<std::string> ReadPem(const char* what, const std::string& path,
+                                    const char* label) {
+  absl::StatusOr<std::string> pem = ReadSmallFile(what, path);
+  if (!pem.ok()) return pem;
+  if (!absl::StrContains(*pem, "-----BEGIN ") ||
+      !absl::StrContains(*pem, absl::StrCat(label, "-----"))) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(what, " ", path, ": no PEM ", absl::AsciiStrToLower(label), " in it"));
+  }
+  return pem;
+}
+
+// ChannelCredentials builds the channel's credentials from the TLS options
+// (plaintext when TLS is off).
+absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> ChannelCredentials(
+    const ClientOptions& o) {
+  const bool tls = o.tls || !o.tls_ca_file.empty() || !o.tls_cert_file.empty() ||
+                   !o.tls_key_file.empty() || !o.tls_server_name.empty();
+  if (!tls) return grpc::InsecureChannelCredentials();
+  if (o.tls_cert_file.empty() != o.tls_key_file.empty()) {
+    return absl::InvalidArgumentError(
+        "the TLS client certificate and key files must be given together");
+  }
+  grpc::SslCredentialsOptions ssl;
+  if (!o.tls_ca_file.empty()) {
+    absl::StatusOr<std::string> ca = ReadPem("TLS CA file", o.tls_ca_file, "CERTIFICATE");
+    if (!ca.ok()) return ca.status();
+    ssl.pem_root_certs = std::move(*ca);
+  }
+  if (!o.tls_cert_file.empty()) {
+    absl::StatusOr<std::string> cert =
+        ReadPem("TLS client certificate file", o.tls_cert_file, "CERTIFICATE");
+    if (!cert.ok()) return cert.status();
+    absl::StatusOr<std::string> key = ReadPem("TLS client key file", o.tls_key_file, "PRIVATE KEY");
+    if (!key.ok()) return key.status();
+    ssl.pem_cert_chain = std::move(*cert);
+    ssl.pem_private_key = std::move(*key);
+  }
+  return grpc::SslCredentials(ssl);
+}
+
+// Authorization returns the header value "Bearer <token>" from the options
+// ("" when no token is set).
+absl::StatusOr<std::string> Authorization(const ClientOptions& o) {
+  if (!o.auth_token.empty() && !o.auth_token_file.empty())
+    return absl::InvalidArgumentError("give auth_token or auth_token_file, not both");
+  std::string token = o.auth_token;
+  std::string source = "the token";
+  if (!o.auth_token_file.empty()) {
+    absl::StatusOr<std::string> data = ReadSmallFile("token file", o.auth_token_file);
+    if (!data.ok()) return data.status();
+    token = std::string(absl::StripTrailingAsciiWhitespace(*data));
+    source = absl::StrCat("token file ", o.auth_token_file, ": the token");
+    if (token.empty()) return absl::InvalidArgumentError(absl::StrCat(source, " is empty"));
+  }
+  if (token.empty()) return std::string();
+  for (char c : token) {
+    if (c < 0x20 || c > 0x7e) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          source, " has a character a header cannot carry (only printable ASCII)"));
+    }
+  }
+  return absl::StrCat("Bearer ", token);
 }
 
 }  // namespace
@@ -466,10 +568,16 @@ absl::StatusOr<std::unique_ptr<Client>> Client::Create(std::string target,
   // The client does its own retries (it holds the cloud); gRPC's would
   // buffer every message of the stream.
   args.SetInt(GRPC_ARG_ENABLE_RETRIES, 0);
-  auto channel = grpc::CreateCustomChannel(target, grpc::InsecureChannelCredentials(), args);
+  absl::StatusOr<std::shared_ptr<grpc::ChannelCredentials>> credentials =
+      ChannelCredentials(options);
+  if (!credentials.ok()) return credentials.status();
+  if (!options.tls_server_name.empty()) args.SetSslTargetNameOverride(options.tls_server_name);
+  absl::StatusOr<std::string> authorization = Authorization(options);
+  if (!authorization.ok()) return authorization.status();
+  auto channel = grpc::CreateCustomChannel(target, *credentials, args);
   if (!channel) return absl::InvalidArgumentError(absl::StrCat("bad server address '", target, "'"));
-  return std::unique_ptr<Client>(
-      new Client(std::make_unique<Impl>(std::move(target), std::move(options), std::move(channel))));
+  return std::unique_ptr<Client>(new Client(std::make_unique<Impl>(
+      std::move(target), std::move(options), std::move(channel), std::move(*authorization))));
 }
 
 Client::Client(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -506,7 +614,7 @@ absl::StatusOr<Skeleton> Client::Skeletonize(PointCloudView cloud,
 
 absl::StatusOr<ServerInfo> Client::GetServerInfo(const CallOptions& call) {
   grpc::ClientContext ctx;
-  SetDeadline(call, &ctx);
+  impl_->Prepare(DeadlineOf(call), &ctx);
   v1::ServerInfo info;
   const grpc::Status status = impl_->stub_->GetServerInfo(&ctx, v1::GetServerInfoRequest(), &info);
   if (!status.ok()) return v1::FromGrpcStatus(status);
@@ -526,7 +634,7 @@ absl::StatusOr<ServerInfo> Client::GetServerInfo(const CallOptions& call) {
 absl::StatusOr<HealthStatus> Client::CheckHealth(const std::string& service,
                                                  const CallOptions& call) {
   grpc::ClientContext ctx;
-  SetDeadline(call, &ctx);
+  impl_->Prepare(DeadlineOf(call), &ctx);
   grpc::health::v1::HealthCheckRequest request;
   request.set_service(service);
   grpc::health::v1::HealthCheckResponse response;

@@ -13,7 +13,8 @@
 // exponential backoff and jitter (honouring the server's
 // grpc-retry-pushback-ms hint) within the call's deadline, and maps the
 // result back to the core's types. Errors are the gRPC status codes listed in
-// skeletonizer.proto, as absl::Status.
+// skeletonizer.proto, as absl::Status; UNAUTHENTICATED (missing or wrong
+// token) is never retried.
 #pragma once
 
 #include <atomic>
@@ -56,6 +57,28 @@ struct ClientOptions {
   // gRPC load-balancing policy over the addresses the target resolves to
   // ("round_robin" spreads calls over all of them; "pick_first" uses one).
   std::string load_balancing_policy = "round_robin";
+
+  // TLS: `tls` turns it on; it is implied when any tls_* file is set. The
+  // files are read once, by Client::Create.
+  bool tls = false;
+  // PEM root certificates the server's certificate must chain to; empty =
+  // the system's roots (as gRPC finds them).
+  std::string tls_ca_file;
+  // PEM certificate chain and private key the client presents, for a server
+  // requiring mutual TLS; both or neither.
+  std::string tls_cert_file;
+  std::string tls_key_file;
+  // Host name checked against the server's certificate instead of the one
+  // in the target (gRPC's ssl_target_name_override): for a target given as
+  // an IP address or through a tunnel. Empty = the target's host.
+  std::string tls_server_name;
+  // Bearer token sent as `authorization: Bearer <token>` with every call
+  // (retries, health and server-info included), for a server started with
+  // --auth-token-file. Or the file holding it (trailing whitespace, e.g. the
+  // newline, is dropped); at most one of the two. Sent over plaintext too
+  // when `tls` is off: only do that on a trusted network.
+  std::string auth_token;
+  std::string auth_token_file;
 };
 
 // CancelToken cancels calls from any thread: Cancel() cancels the calls
@@ -142,7 +165,10 @@ class Client {
  public:
   // Create makes a client for `target`: "host:port", "dns:///name:port"
   // (every address the name resolves to), "ipv4:a:p,b:p" or "ipv6:[a]:p,...".
-  // The channel connects lazily. InvalidArgument for an empty target.
+  // The channel connects lazily. InvalidArgument for an empty target, bad
+  // options, or a TLS or token file that cannot be read or holds no PEM
+  // certificate / key / token (the message names the file, never its
+  // content).
   static absl::StatusOr<std::unique_ptr<Client>> Create(std::string target,
                                                         ClientOptions options = {});
   ~Client();
