@@ -52,8 +52,6 @@ class SecureClientTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     ASSERT_TRUE(server::ConfigureLogging("off", "text").ok());
-    certs_ = new TestCerts;
-    ASSERT_TRUE(certs_->Make(fs::path(::testing::TempDir()) / "ogskel_security_client"));
   }
   static void TearDownTestSuite() {
     delete certs_;
@@ -61,7 +59,11 @@ class SecureClientTest : public ::testing::Test {
   }
 
   void SetUp() override {
-    ASSERT_FALSE(certs_->dir().empty()) << "the test certificates could not be made";
+    if (certs_ == nullptr) {  // once per process, see TestCerts
+      auto certs = std::make_unique<TestCerts>();
+      ASSERT_TRUE(certs->Make(fs::path(::testing::TempDir()) / "ogskel_security_client"));
+      certs_ = certs.release();
+    }
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     dir_ = fs::path(::testing::TempDir()) / (std::string("ogskel_secure_client_") + info->name());
     fs::remove_all(dir_);
@@ -384,6 +386,33 @@ TEST_F(SecureCliTest, BadSecurityOptionsAreUsageErrors) {
       EXPECT_THAT(help.out, HasSubstr(flag)) << cmd;
     }
   }
+}
+
+// The ogskel-server binary passes the flags through and exits 1 with the
+// message on a bad file (and no key bytes in it).
+TEST_F(SecureCliTest, ServerBinaryRefusesABadKeyFileClearly) {
+  const std::string cmd = "'" OGSKEL_BIN_DIR "/ogskel-server' --address=127.0.0.1:0 --tls-cert='" +
+                          certs_->Path("server.pem") + "' --tls-key='" + certs_->Path("client.key") +
+                          "' >'" + (dir_ / "server.out").string() + "' 2>'" +
+                          (dir_ / "server.err").string() + "' </dev/null";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  const std::string err = Slurp(dir_ / "server.err");
+  EXPECT_THAT(err, HasSubstr("ogskel-server: --tls-key " + certs_->Path("client.key") +
+                             ": does not match the certificate in --tls-cert " +
+                             certs_->Path("server.pem")));
+  EXPECT_THAT(err, Not(HasSubstr(Slurp(certs_->Path("client.key")).substr(28, 40))));
+
+  // The same through the environment (OGSKEL_AUTH_TOKEN_FILE), an empty file.
+  const std::string empty = WriteFile(dir_ / "empty_token", "");
+  const std::string env_cmd = "OGSKEL_AUTH_TOKEN_FILE='" + empty + "' '" OGSKEL_BIN_DIR
+                              "/ogskel-server' --address=127.0.0.1:0 2>'" +
+                              (dir_ / "env.err").string() + "' </dev/null";
+  const int env_status = std::system(env_cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(env_status));
+  EXPECT_EQ(WEXITSTATUS(env_status), 1);
+  EXPECT_THAT(Slurp(dir_ / "env.err"), HasSubstr("--auth-token-file " + empty + ": empty file"));
 }
 
 }  // namespace

@@ -123,8 +123,6 @@ class SecureServerTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     ASSERT_TRUE(ConfigureLogging("off", "text").ok());
-    certs_ = new TestCerts;
-    ASSERT_TRUE(certs_->Make(fs::path(::testing::TempDir()) / "ogskel_security_server"));
   }
   static void TearDownTestSuite() {
     delete certs_;
@@ -132,8 +130,11 @@ class SecureServerTest : public ::testing::Test {
   }
 
   void SetUp() override {
-    ASSERT_NE(certs_, nullptr);
-    ASSERT_FALSE(certs_->dir().empty()) << "the test certificates could not be made";
+    if (certs_ == nullptr) {  // once per process, see TestCerts
+      auto certs = std::make_unique<TestCerts>();
+      ASSERT_TRUE(certs->Make(fs::path(::testing::TempDir()) / "ogskel_security_server"));
+      certs_ = certs.release();
+    }
     dir_ = TestDir();
   }
 

@@ -8,6 +8,8 @@
 // EC P-256 keys keep generation fast. Shared by the server and client tests.
 #pragma once
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -18,12 +20,24 @@
 
 namespace ogskel::testing_support {
 
+//
+// Make them from a test's SetUp (not SetUpTestSuite, whose failure gtest
+// reports as skipped tests): a missing openssl then fails every test.
 class TestCerts {
  public:
-  // Make creates the files in a fresh folder under `parent`; false (with a
-  // gtest failure saying how to get openssl) when openssl is missing or fails.
+  TestCerts() = default;
+  TestCerts(const TestCerts&) = delete;
+  TestCerts& operator=(const TestCerts&) = delete;
+  ~TestCerts() {
+    std::error_code ec;
+    if (!dir_.empty()) std::filesystem::remove_all(dir_, ec);
+  }
+
+  // Make creates the files in a fresh folder under `parent`, one per process
+  // (ctest runs tests in parallel processes); false (with a gtest failure
+  // saying how to get openssl) when openssl is missing or fails.
   bool Make(const std::filesystem::path& parent) {
-    dir_ = parent / "ogskel_test_certs";
+    dir_ = parent / ("ogskel_test_certs_" + std::to_string(::getpid()));
     std::filesystem::remove_all(dir_);
     std::filesystem::create_directories(dir_);
     if (std::system("command -v openssl >/dev/null 2>&1") != 0) {
