@@ -27,6 +27,7 @@
 #include <gtest/gtest.h>
 
 #include "support/gate.h"
+#include "support/run_cli.h"
 #include "ogskel/client/client.h"
 #include "ogskel/core/skeletonize.h"
 #include "ogskel/server/server.h"
@@ -66,6 +67,7 @@ void ExpectSameSkeleton(const Skeleton& a, const Skeleton& b) {
 }
 
 using testing_support::Gate;
+using testing_support::Slurp;
 
 class ClientTest : public ::testing::Test {
  protected:
@@ -566,13 +568,6 @@ TEST(ServerBinary, SigtermDrainsAnAcceptedJobAndExitsZero) {
   EXPECT_EQ(code, 0);
 }
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 class CliRemote : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -593,17 +588,8 @@ class CliRemote : public ::testing::Test {
     if (server_) server_->Shutdown(std::chrono::seconds(10));
     if (!HasFailure()) fs::remove_all(dir_);
   }
-  struct Result {
-    int code;
-    std::string out, err;
-  };
-  Result Run(const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" OGSKEL_BIN_DIR "/ogskel' " + args +
-                            " >stdout.txt 2>stderr.txt </dev/null";
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(dir_ / "stdout.txt"),
-            Slurp(dir_ / "stderr.txt")};
-  }
+  using Result = testing_support::CliResult;
+  Result Run(const std::string& args) { return testing_support::RunCli(dir_, args); }
   // Summary without the timing: "x.ply: N points -> ..., 0.12 s -> out".
   static std::string WithoutTime(const std::string& line) {
     const auto s = line.find(" s -> ");

@@ -10,7 +10,6 @@
 #include <fstream>
 #include <memory>
 #include <mutex>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -21,6 +20,7 @@
 #include "ogskel/server/server.h"
 #include "ogskel/synthetic/shapes.h"
 #include "support/gate.h"
+#include "support/run_cli.h"
 #include "support/test_certs.h"
 
 namespace ogskel {
@@ -32,6 +32,7 @@ using ::testing::Not;
 using server::Server;
 using server::ServerOptions;
 using testing_support::Gate;
+using testing_support::Slurp;
 using testing_support::TestCerts;
 
 constexpr char kToken[] = "client-side-T0ken.9";
@@ -41,29 +42,15 @@ std::string WriteFile(const fs::path& path, const std::string& text) {
   return path.string();
 }
 
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 class SecureClientTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     ASSERT_TRUE(server::ConfigureLogging("off", "text").ok());
   }
-  static void TearDownTestSuite() {
-    delete certs_;
-    certs_ = nullptr;
-  }
 
   void SetUp() override {
-    if (certs_ == nullptr) {  // once per process, see TestCerts
-      auto certs = std::make_unique<TestCerts>();
-      ASSERT_TRUE(certs->Make(fs::path(::testing::TempDir()) / "ogskel_security_client"));
-      certs_ = certs.release();
-    }
+    certs_ = TestCerts::Shared();
+    ASSERT_NE(certs_, nullptr);
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     dir_ = fs::path(::testing::TempDir()) / (std::string("ogskel_secure_client_") + info->name());
     fs::remove_all(dir_);
@@ -139,7 +126,7 @@ class SecureClientTest : public ::testing::Test {
     return (*client)->GetServerInfo(call).status();
   }
 
-  static TestCerts* certs_;
+  static const TestCerts* certs_;
   fs::path dir_;
   std::string token_file_;
   Gate gate_;
@@ -153,7 +140,7 @@ class SecureClientTest : public ::testing::Test {
   }();
 };
 
-TestCerts* SecureClientTest::certs_ = nullptr;
+const TestCerts* SecureClientTest::certs_ = nullptr;
 
 TEST_F(SecureClientTest, TlsWorksOnlyWithTheRightRootsAndName) {
   StartServer(true, false, false);
@@ -304,17 +291,8 @@ TEST_F(SecureClientTest, BadFilesAreClearErrorsNamingTheFile) {
 
 class SecureCliTest : public SecureClientTest {
  protected:
-  struct Result {
-    int code;
-    std::string out, err;
-  };
-  Result Run(const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" OGSKEL_BIN_DIR "/ogskel' " + args +
-                            " >stdout.txt 2>stderr.txt </dev/null";
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(dir_ / "stdout.txt"),
-            Slurp(dir_ / "stderr.txt")};
-  }
+  using Result = testing_support::CliResult;
+  Result Run(const std::string& args) { return testing_support::RunCli(dir_, args); }
   std::string Tls() const { return " --tls-ca '" + certs_->Path("ca.pem") + "'"; }
   std::string Mtls() const {
     return Tls() + " --tls-cert '" + certs_->Path("client.pem") + "' --tls-key '" +

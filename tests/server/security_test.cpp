@@ -124,17 +124,10 @@ class SecureServerTest : public ::testing::Test {
   static void SetUpTestSuite() {
     ASSERT_TRUE(ConfigureLogging("off", "text").ok());
   }
-  static void TearDownTestSuite() {
-    delete certs_;
-    certs_ = nullptr;
-  }
 
   void SetUp() override {
-    if (certs_ == nullptr) {  // once per process, see TestCerts
-      auto certs = std::make_unique<TestCerts>();
-      ASSERT_TRUE(certs->Make(fs::path(::testing::TempDir()) / "ogskel_security_server"));
-      certs_ = certs.release();
-    }
+    certs_ = TestCerts::Shared();
+    ASSERT_NE(certs_, nullptr);
     dir_ = TestDir();
   }
 
@@ -222,7 +215,7 @@ class SecureServerTest : public ::testing::Test {
     return s;
   }
 
-  static TestCerts* certs_;
+  static const TestCerts* certs_;
   fs::path dir_;
   Gate gate_;
   std::unique_ptr<Server> server_;
@@ -235,7 +228,7 @@ class SecureServerTest : public ::testing::Test {
   }();
 };
 
-TestCerts* SecureServerTest::certs_ = nullptr;
+const TestCerts* SecureServerTest::certs_ = nullptr;
 
 TEST_F(SecureServerTest, TlsServesTrustingClientsOnly) {
   StartServer(TlsOptions(false));

@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 
@@ -20,11 +21,23 @@
 
 namespace ogskel::testing_support {
 
-//
-// Make them from a test's SetUp (not SetUpTestSuite, whose failure gtest
-// reports as skipped tests): a missing openssl then fails every test.
 class TestCerts {
  public:
+  // Shared makes the files once per process (ctest runs each test in its own
+  // process, in parallel) under the test temp folder and returns them; null,
+  // with a test failure, when they cannot be made. Call it from SetUp, not
+  // SetUpTestSuite, whose failures gtest reports as skipped tests: a missing
+  // openssl must fail every test that needs it.
+  static const TestCerts* Shared() {
+    static const std::unique_ptr<TestCerts> certs = [] {
+      auto c = std::make_unique<TestCerts>();
+      if (!c->Make(std::filesystem::path(::testing::TempDir()))) c.reset();
+      return c;
+    }();
+    if (!certs) ADD_FAILURE() << "the test certificates could not be made (see above)";
+    return certs.get();
+  }
+
   TestCerts() = default;
   TestCerts(const TestCerts&) = delete;
   TestCerts& operator=(const TestCerts&) = delete;
