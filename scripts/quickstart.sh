@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 
 PACKAGES=(build-essential cmake ninja-build ccache pkg-config zlib1g-dev python3-grpcio python3-grpc-tools
   libabsl-dev libspdlog-dev libgtest-dev libgmock-dev
-  libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc
+  libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc libssl-dev
   prometheus-cpp-dev openssl curl clang libclang-rt-14-dev nodejs)
 JOBS="${OGSKEL_JOBS:-$(nproc)}"
 

@@ -35,7 +35,7 @@ ABSL_FLAG(double, drain_seconds, 30,
 ABSL_FLAG(std::string, metrics_address, "",
           "host:port of the Prometheus /metrics endpoint (e.g. 0.0.0.0:9090); empty = off");
 ABSL_FLAG(std::string, tls_cert, "", "PEM certificate chain of the server; with --tls-key enables TLS");
-ABSL_FLAG(std::string, tls_key, "", "PEM private key of the server (with --tls-cert)");
+ABSL_FLAG(std::string, tls_key, "", "PEM private key of the server, unencrypted (with --tls-cert)");
 ABSL_FLAG(std::string, tls_client_ca, "",
           "PEM CA bundle; when set, clients must present a certificate it signed (mutual TLS)");
 ABSL_FLAG(std::string, auth_token_file, "",

@@ -82,9 +82,12 @@ const char* Version();
 
 class Server {
  public:
-  // Start validates `options`, binds the address and starts serving (health
-  // status SERVING, reflection on). Errors: InvalidArgument for bad options,
-  // Unavailable when the address cannot be bound.
+  // Start validates `options`, reads the TLS and token files, binds the
+  // address and starts serving (health status SERVING, reflection on).
+  // Errors: InvalidArgument for bad options or a TLS/token file that cannot
+  // be read or parsed, a key that does not match its certificate (the
+  // message names the flag and the file, never their content); Unavailable
+  // when the address cannot be bound.
   static absl::StatusOr<std::unique_ptr<Server>> Start(const ServerOptions& options);
 
   ~Server();  // Shutdown(0) if not done yet
