@@ -58,7 +58,7 @@ struct ClientOptions {
   // ("round_robin" spreads calls over all of them; "pick_first" uses one).
   std::string load_balancing_policy = "round_robin";
 
-  // TLS: `tls` turns it on; it is implied when any tls_* file is set. The
+  // TLS: `tls` turns it on; it is implied when any tls_* option is set. The
   // files are read once, by Client::Create.
   bool tls = false;
   // PEM root certificates the server's certificate must chain to; empty =
