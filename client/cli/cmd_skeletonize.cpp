@@ -65,9 +65,10 @@ const char kSkeletonizeHelp[] =
     "  --jobs N                 with --server: inputs in flight at once (default 1)\n"
     "  --timeout S              with --server: deadline per input, seconds, retries\n"
     "                           included (default 600)\n"
+    "  -h, --help               show this help\n"
+    "\n"
     "With --server, the connection's security:\n"
     OGSKEL_CLI_SECURITY_HELP
-    "  -h, --help               show this help\n"
     "\n"
     "After each file a summary line goes to stderr; a progress bar is shown when stderr\n"
     "is a terminal and the run takes more than half a second.\n";
