@@ -466,6 +466,11 @@ absl::Status SkeletonizerService::Authenticate(grpc::CallbackServerContext* cont
         .Str("peer", context->peer())
         .Str("code", absl::StatusCodeToString(status.code()))
         .Str("message", std::string(status.message()));
+    // A refused job is still a job to the operator: counted by its code,
+    // without a queue wait (GetServerInfo is no job).
+    if (std::string_view(method) != "GetServerInfo") {
+      metrics_->JobFinished(grpc::StatusCode::UNAUTHENTICATED, 0.0, -1.0);
+    }
   }
   return status;
 }

@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <future>
 #include <map>
@@ -228,6 +229,33 @@ TEST(MetricsOff, NoEndpointByDefault) {
   auto server = Server::Start(options);
   ASSERT_TRUE(server.ok()) << server.status();
   EXPECT_EQ((*server)->metrics_port(), 0);
+}
+
+TEST_F(MetricsTest, CallsRefusedForTheirTokenAreCountedAsUnauthenticated) {
+  const std::string token_file =
+      testing::TempDir() + "/metrics_token_" + std::to_string(::getpid());
+  {
+    std::FILE* f = std::fopen(token_file.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("s3cret-token\n", f);
+    std::fclose(f);
+  }
+  ServerOptions options;
+  options.workers = 1;
+  options.auth_token_file = token_file;
+  StartServer(options);
+  const Samples before = ScrapeIdle();
+  EXPECT_EQ(Send(Upload::Of(synthetic::Shape::kTube, 1500, 500)).error_code(),
+            grpc::UNAUTHENTICATED);
+  EXPECT_EQ(Send(Upload::Of(synthetic::Shape::kRing, 1500, 500)).error_code(),
+            grpc::UNAUTHENTICATED);
+  const Samples after = ScrapeIdle();
+  EXPECT_EQ(after.At(JobsKey("UNAUTHENTICATED")) - before.At(JobsKey("UNAUTHENTICATED")), 2);
+  EXPECT_EQ(after.At(JobsKey("OK")), 0);
+  // Refused before any upload was read, and never queued.
+  EXPECT_EQ(after.At("ogskel_points_received_total"), 0);
+  EXPECT_EQ(after.At("ogskel_job_queue_wait_seconds_count"), 0);
+  std::remove(token_file.c_str());
 }
 
 TEST_F(MetricsTest, CountersMoveByWhatTheCallsDid) {
