@@ -1,13 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# ogskel_test(name sources... LIBS libs...): one gtest executable, registered
-# test by test with ctest. Tests that read ../shared/data get its path in
-# OGSKEL_SHARED_DATA and skip cleanly when it is absent.
+# ogskel_test(name sources... LIBS libs... [LABELS labels...]): one gtest
+# executable, registered test by test with ctest (with the labels, e.g.
+# slow). Tests that read ../shared/data get its path in OGSKEL_SHARED_DATA
+# and skip cleanly when it is absent.
 set(OGSKEL_SHARED_DATA "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH
     "Folder of real scans for the optional tests")
 function(ogskel_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests)
@@ -17,7 +18,12 @@ function(ogskel_test name)
     OGSKEL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   ogskel_warnings(${name})
-  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set(labels)
+  if(ARG_LABELS)
+    set(labels LABELS "${ARG_LABELS}")
+  endif()
+  gtest_discover_tests(${name} TEST_PREFIX "${name}." DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 600 ${labels})
 endfunction()
 
 foreach(dir core formats synthetic cli server client replicas deploy fuzz)

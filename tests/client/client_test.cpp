@@ -27,6 +27,8 @@
 #include <gtest/gtest.h>
 
 #include "support/gate.h"
+#include "support/same_skeleton.h"
+#include "support/server_process.h"
 #include "ogskel/client/client.h"
 #include "ogskel/core/skeletonize.h"
 #include "ogskel/server/server.h"
@@ -51,20 +53,7 @@ std::vector<float> Scan(synthetic::Shape shape, std::uint64_t points, std::uint6
 
 PointCloudView View(const std::vector<float>& xyz) { return {xyz.data(), xyz.size() / 3}; }
 
-void ExpectSameSkeleton(const Skeleton& a, const Skeleton& b) {
-  ASSERT_EQ(a.nodes.size(), b.nodes.size());
-  for (std::size_t i = 0; i < a.nodes.size(); ++i) {
-    EXPECT_EQ(a.nodes[i].position, b.nodes[i].position) << "node " << i;
-    EXPECT_EQ(a.nodes[i].weight, b.nodes[i].weight) << "node " << i;
-    EXPECT_EQ(a.nodes[i].radius, b.nodes[i].radius) << "node " << i;
-  }
-  EXPECT_EQ(a.edges, b.edges);
-  EXPECT_EQ(a.point_labels, b.point_labels);
-  EXPECT_EQ(a.stats.points, b.stats.points);
-  EXPECT_EQ(a.stats.leaves, b.stats.leaves);
-  EXPECT_EQ(a.stats.skeleton_nodes, b.stats.skeleton_nodes);
-}
-
+using testing_support::ExpectSameSkeleton;
 using testing_support::Gate;
 
 class ClientTest : public ::testing::Test {
@@ -474,78 +463,11 @@ TEST_F(ClientTest, Ipv4ListRoundRobinsOverTwoServers) {
 
 // ---- subprocesses: the real server binary and the CLI ----------------------
 
-int FreePort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) return -1;
-  socklen_t len = sizeof addr;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  ::close(fd);
-  return ntohs(addr.sin_port);
-}
-
-// ServerProcess runs build/bin/ogskel-server on a free port.
-class ServerProcess {
- public:
-  explicit ServerProcess(std::vector<std::string> flags) {
-    port_ = FreePort();
-    std::vector<std::string> args = {OGSKEL_BIN_DIR "/ogskel-server",
-                                     "--address=127.0.0.1:" + std::to_string(port_),
-                                     "--log-level=warn"};
-    args.insert(args.end(), flags.begin(), flags.end());
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
-  }
-  ~ServerProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
-
-  // WaitServing polls the health service (bounded) until it answers SERVING.
-  bool WaitServing(Client* client) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (std::chrono::steady_clock::now() < deadline) {
-      CallOptions call;
-      call.timeout = std::chrono::milliseconds(500);
-      auto h = client->CheckHealth("", call);
-      if (h.ok() && *h == HealthStatus::kServing) return true;
-      int status;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return false;
-      }
-      std::this_thread::yield();
-    }
-    return false;
-  }
-
-  // Terminate sends SIGTERM and returns the exit status.
-  int Terminate() {
-    ::kill(pid_, SIGTERM);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-
- private:
-  int port_ = -1;
-  pid_t pid_ = -1;
-};
+using testing_support::ServerProcess;
 
 TEST(ServerBinary, SigtermDrainsAnAcceptedJobAndExitsZero) {
   ServerProcess server({"--workers=1", "--drain-seconds=120"});
+  ASSERT_TRUE(server.WaitStarted()) << server.Log();
   auto client = Client::Create(server.address());
   ASSERT_TRUE(client.ok());
   ASSERT_TRUE(server.WaitServing(client->get()));
