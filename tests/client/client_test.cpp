@@ -488,6 +488,31 @@ TEST(ServerBinary, SigtermDrainsAnAcceptedJobAndExitsZero) {
   EXPECT_EQ(code, 0);
 }
 
+TEST(ServerBinary, ClientDestroyedRightAfterItsCallsIsSafe) {
+  // With the server in another process, a client's channel is the only user
+  // of gRPC's shared callback threads: destroying the client must release
+  // the channel on this thread, not leave its last reference to an attempt
+  // finishing on a gRPC thread (which made gRPC 1.51 free its completion
+  // queue twice). Each round makes a fresh client.
+  ServerProcess server({"--workers=2"});
+  ASSERT_TRUE(server.WaitStarted()) << server.Log();
+  const std::vector<float> xyz = Scan(synthetic::Shape::kTube, 500, 3);
+  for (int round = 0; round < 300; ++round) {
+    auto client = Client::Create(server.address());
+    ASSERT_TRUE(client.ok()) << client.status();
+    CallOptions call;
+    call.timeout = std::chrono::seconds(60);
+    std::vector<std::future<absl::StatusOr<Skeleton>>> calls;
+    for (int i = 0; i < 3; ++i) calls.push_back((*client)->SkeletonizeAsync(View(xyz), {}, call));
+    for (auto& f : calls) {
+      auto r = f.get();
+      ASSERT_TRUE(r.ok()) << "round " << round << ": " << r.status();
+    }
+    client->reset();
+  }
+  EXPECT_TRUE(server.Alive());
+}
+
 std::string Slurp(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
   std::stringstream ss;

@@ -161,11 +161,14 @@ class Client::Impl {
         rng_(std::random_device{}()) {}
 
   ~Impl() {
-    // Calls reference the stub and the scheduler: wait for them.
+    // Calls reference the stub and the scheduler, attempts hold channel
+    // references (in their ClientContext): wait for both, so that the
+    // channel's last reference goes here, never on a gRPC thread.
     std::unique_lock<std::mutex> lock(mu_);
     cv_.wait(lock, [this] { return active_ == 0; });
   }
 
+  // CallStarted / CallEnded bracket each call and each attempt.
   void CallStarted() {
     std::lock_guard<std::mutex> lock(mu_);
     ++active_;
@@ -232,6 +235,8 @@ class Call : public std::enable_shared_from_this<Call> {
 
   void Start();
   void Cancel();
+  // DropAttempt releases the call's reference to the attempt that ended.
+  void DropAttempt();
   // AttemptDone is called by an attempt's OnDone.
   void AttemptDone(const grpc::Status& status, long long pushback,
                    absl::StatusOr<Skeleton> result);
@@ -267,7 +272,7 @@ class Call : public std::enable_shared_from_this<Call> {
 // the stream ends. Keeps itself alive until OnDone.
 class Attempt : public grpc::ClientBidiReactor<v1::SkeletonizeRequest, v1::SkeletonizeEvent> {
  public:
-  explicit Attempt(std::shared_ptr<Call> call) : call_(std::move(call)) {}
+  explicit Attempt(std::shared_ptr<Call> call) : active_(call->impl()), call_(std::move(call)) {}
 
   void Start(std::shared_ptr<Attempt> self) {
     self_ = std::move(self);
@@ -329,12 +334,30 @@ class Attempt : public grpc::ClientBidiReactor<v1::SkeletonizeRequest, v1::Skele
     }
     absl::StatusOr<Skeleton> result = absl::InternalError("the server sent no result");
     if (has_result_) result = std::move(result_);
+    const grpc::Status final_status = status;
     std::shared_ptr<Call> call = std::move(call_);
-    std::shared_ptr<Attempt> self = std::move(self_);  // may be the last reference
-    call->AttemptDone(status, pushback, std::move(result));
+    // Destroy this attempt (its ClientContext and channel reference) before
+    // the call can finish: once it has, the client may be destroyed, and the
+    // channel's last reference dropped on this gRPC thread would tear down
+    // gRPC's callback threads from one of them (gRPC 1.51 then frees its
+    // completion queue twice).
+    call->DropAttempt();
+    self_.reset();  // the last reference: `this` is gone from here on
+    call->AttemptDone(final_status, pushback, std::move(result));
   }
 
  private:
+  // ActiveRef counts the attempt as active in the client until it is
+  // destroyed; first member, so it is released after ctx_.
+  struct ActiveRef {
+    explicit ActiveRef(Client::Impl* client) : impl(client) { impl->CallStarted(); }
+    ~ActiveRef() { impl->CallEnded(); }
+    ActiveRef(const ActiveRef&) = delete;
+    ActiveRef& operator=(const ActiveRef&) = delete;
+    Client::Impl* const impl;
+  };
+
+  ActiveRef active_;
   std::shared_ptr<Call> call_;
   std::shared_ptr<Attempt> self_;
   grpc::ClientContext ctx_;
@@ -390,6 +413,15 @@ void Call::Cancel() {
   if (task != 0) impl_->scheduler_.RunNow(task);
 }
 
+void Call::DropAttempt() {
+  std::shared_ptr<Attempt> attempt;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    attempt = std::move(current_);
+  }
+  // Outside the lock: this may destroy the attempt.
+}
+
 void Call::AttemptDone(const grpc::Status& status, long long pushback,
                        absl::StatusOr<Skeleton> result) {
   absl::Status error = v1::FromGrpcStatus(status);
@@ -398,7 +430,6 @@ void Call::AttemptDone(const grpc::Status& status, long long pushback,
   bool cancelled;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    current_.reset();
     attempts = attempts_;
     cancelled = cancelled_;
   }
