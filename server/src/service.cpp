@@ -1,6 +1,7 @@
 #include "service.h"
 
 #include <optional>
+#include <string>
 #include <thread>
 #include <utility>
 
@@ -103,7 +104,11 @@ class CallCore {
       finished_ = true;
     }
     if (queue_full_ && status.code() == absl::StatusCode::kResourceExhausted) {
-      ctx_->AddTrailingMetadata("grpc-retry-pushback-ms", "2000");
+      // Adaptive (see WorkerPool::RetryHint): a fixed hint is too long for
+      // short jobs (clients idle while workers free up) and too short for
+      // long ones.
+      ctx_->AddTrailingMetadata("grpc-retry-pushback-ms",
+                                std::to_string(service_->pool()->RetryHint().count()));
     }
     Log(status);
     return true;

@@ -6,6 +6,14 @@
 
 namespace ogskel::server {
 
+namespace {
+// RetryHint's contention factor: x1.1 per refusal, /1.1 per finished task
+// (balanced when refusals and completions match), at most the 5 s clamp's
+// worth.
+constexpr double kContentionStep = 1.1;
+constexpr double kMaxContention = 100;
+}  // namespace
+
 WorkerPool::WorkerPool(int workers, int queue_depth) : queue_depth_(std::max(0, queue_depth)) {
   const int n = std::max(1, workers);
   threads_.reserve(n);
@@ -15,6 +23,7 @@ WorkerPool::WorkerPool(int workers, int queue_depth) : queue_depth_(std::max(0, 
 WorkerPool::~WorkerPool() { Shutdown(); }
 
 absl::Status WorkerPool::FullErrorLocked() const {
+  contention_ = std::min(kMaxContention, contention_ * kContentionStep);
   return absl::ResourceExhaustedError(absl::StrFormat(
       "server busy: %d jobs running and %d queued, the queue is full (--workers=%d, "
       "--queue-depth=%d); retry in a few seconds, with backoff",
@@ -88,11 +97,29 @@ void WorkerPool::WorkerLoop() {
       queue_.pop_front();
       ++running_;
     }
+    const auto start = std::chrono::steady_clock::now();
     task->Run();
     task.reset();
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     std::lock_guard<std::mutex> lock(mu_);
     --running_;
+    // An exponential moving average: follows a change of load within a few
+    // tasks, and one odd task moves it by a fifth.
+    mean_run_seconds_ =
+        mean_run_seconds_ < 0 ? seconds : mean_run_seconds_ + 0.2 * (seconds - mean_run_seconds_);
+    contention_ = std::max(1.0, contention_ / kContentionStep);
   }
+}
+
+std::chrono::milliseconds WorkerPool::RetryHint() const {
+  constexpr double kMinMs = 50, kMaxMs = 5000, kNoEstimateMs = 2000;
+  std::lock_guard<std::mutex> lock(mu_);
+  if (mean_run_seconds_ < 0) return std::chrono::milliseconds(static_cast<int>(kNoEstimateMs));
+  const double admitted = static_cast<double>(running_ + queue_.size());
+  const double ms = 1000 * mean_run_seconds_ * std::max(1.0, admitted) * contention_ /
+                    static_cast<double>(threads_.size());
+  return std::chrono::milliseconds(static_cast<long long>(std::clamp(ms, kMinMs, kMaxMs)));
 }
 
 bool MemoryBudget::TryReserve(std::uint64_t bytes) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -55,6 +56,16 @@ class WorkerPool {
   // ones to return and joins the threads. Idempotent.
   void Shutdown();
 
+  // RetryHint is how long a refused task should wait before it is offered
+  // again: the mean run time of recent tasks times the tasks admitted
+  // (running and queued) per worker, i.e. about when today's backlog has
+  // drained, times a contention factor, clamped to [50 ms, 5 s]; 2 s while
+  // no task has finished (nothing to estimate from). The factor grows with
+  // each refusal and shrinks with each finished task, so that the waiting
+  // clients come back about as often as workers free up (the backlog alone
+  // does not count the clients waiting outside the queue).
+  std::chrono::milliseconds RetryHint() const;
+
   int workers() const { return static_cast<int>(threads_.size()); }
   int queue_depth() const { return queue_depth_; }
   std::uint32_t queued() const;
@@ -69,6 +80,10 @@ class WorkerPool {
   std::condition_variable cv_;
   std::deque<std::shared_ptr<PoolTask>> queue_ ABSL_GUARDED_BY(mu_);
   std::uint32_t running_ ABSL_GUARDED_BY(mu_) = 0;
+  // Moving average of the tasks' run times, seconds; < 0 until one finished.
+  double mean_run_seconds_ ABSL_GUARDED_BY(mu_) = -1;
+  // >= 1; see RetryHint. Mutable: refusals happen in const CheckCapacity.
+  mutable double contention_ ABSL_GUARDED_BY(mu_) = 1;
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   std::vector<std::thread> threads_;
 };

@@ -308,8 +308,48 @@ TEST_F(ClientTest, FullQueueIsResourceExhaustedWithoutRetriesAndSucceedsWithThem
   std::lock_guard<std::mutex> lock(mu);
   ASSERT_GE(retries.size(), 1u);
   EXPECT_EQ(retries[0].first, 1);
-  // The server's grpc-retry-pushback-ms (2000) replaces the computed backoff.
+  // The server's grpc-retry-pushback-ms replaces the computed backoff: 2000
+  // while no job has finished (the server has nothing to estimate from).
   EXPECT_EQ(retries[0].second, std::chrono::milliseconds(2000));
+  EXPECT_TRUE(held.get().ok());
+}
+
+TEST_F(ClientTest, PushbackFollowsTheServersRecentJobTimes) {
+  ServerOptions options;
+  options.workers = 1;
+  options.queue_depth = 0;
+  Start(options);
+  // Jobs of a few milliseconds have finished: the server's hint is their
+  // mean run time per admitted job and worker, at least 50 ms, and well
+  // below both its no-history 2000 ms and this client's own backoff.
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(client_->Skeletonize(View(small_), {}).ok());
+  gate_.block = 1;
+  auto held = client_->SkeletonizeAsync(View(small_), {});
+  gate_.WaitStarted(1);
+  ClientOptions slow_backoff;
+  slow_backoff.initial_backoff = std::chrono::milliseconds(5000);
+  slow_backoff.max_backoff = std::chrono::milliseconds(5000);
+  slow_backoff.jitter = 0;
+  auto client = Client::Create("127.0.0.1:" + std::to_string(server_->port()), slow_backoff);
+  ASSERT_TRUE(client.ok()) << client.status();
+  std::mutex mu;
+  std::vector<std::chrono::milliseconds> delays;
+  CallOptions retry;
+  retry.max_attempts = 5;
+  retry.on_retry = [&](const absl::Status& s, int, std::chrono::milliseconds delay) {
+    EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      delays.push_back(delay);
+    }
+    gate_.Release();
+  };
+  auto r = (*client)->Skeletonize(View(small_), {}, retry);
+  EXPECT_TRUE(r.ok()) << r.status();
+  std::lock_guard<std::mutex> lock(mu);
+  ASSERT_GE(delays.size(), 1u);
+  EXPECT_GE(delays[0], std::chrono::milliseconds(50));
+  EXPECT_LT(delays[0], std::chrono::milliseconds(2000));
   EXPECT_TRUE(held.get().ok());
 }
 
@@ -323,7 +363,8 @@ TEST_F(ClientTest, RetriesStopAtTheDeadline) {
   gate_.WaitStarted(1);
   CallOptions call;
   call.max_attempts = 100;
-  call.timeout = std::chrono::milliseconds(1000);  // below the 2 s pushback
+  // Below the 2 s pushback the server sends while no job has finished.
+  call.timeout = std::chrono::milliseconds(1000);
   int retries = 0;
   call.on_retry = [&](const absl::Status&, int, std::chrono::milliseconds) { ++retries; };
   auto r = client_->Skeletonize(View(small_), {}, call);
