@@ -28,6 +28,7 @@
 
 #include "support/gate.h"
 #include "support/same_skeleton.h"
+#include "support/scan.h"
 #include "support/server_process.h"
 #include "ogskel/client/client.h"
 #include "ogskel/core/skeletonize.h"
@@ -43,15 +44,8 @@ using server::Server;
 using server::ServerOptions;
 using server::SkeletonizeFn;
 
-std::vector<float> Scan(synthetic::Shape shape, std::uint64_t points, std::uint64_t seed = 1) {
-  synthetic::ScanOptions o;
-  o.points = points;
-  o.seed = seed;
-  o.noise = 0.01;
-  return synthetic::GenerateScan(shape, o).xyz;
-}
-
-PointCloudView View(const std::vector<float>& xyz) { return {xyz.data(), xyz.size() / 3}; }
+using testing_support::Scan;
+using testing_support::View;
 
 using testing_support::ExpectSameSkeleton;
 using testing_support::Gate;

@@ -21,6 +21,7 @@
 #include "ogskel/core/skeletonize.h"
 #include "ogskel/synthetic/shapes.h"
 #include "support/same_skeleton.h"
+#include "support/scan.h"
 #include "support/server_process.h"
 
 namespace ogskel {
@@ -28,17 +29,10 @@ namespace {
 
 using testing_support::ExpectSameSkeleton;
 using testing_support::JsonField;
+using testing_support::Scan;
 using testing_support::ServerProcess;
+using testing_support::View;
 
-std::vector<float> Scan(synthetic::Shape shape, std::uint64_t points, std::uint64_t seed) {
-  synthetic::ScanOptions o;
-  o.points = points;
-  o.seed = seed;
-  o.noise = 0.01;
-  return synthetic::GenerateScan(shape, o).xyz;
-}
-
-PointCloudView View(const std::vector<float>& xyz) { return {xyz.data(), xyz.size() / 3}; }
 
 // "The server went away" as a caller sees it: what a retry must cover.
 bool MeansServerWentAway(absl::StatusCode code) {

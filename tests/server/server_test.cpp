@@ -17,6 +17,8 @@
 #include <gtest/gtest.h>
 
 #include "support/gate.h"
+#include "support/same_skeleton.h"
+#include "support/scan.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
 #include "ogskel/core/skeletonize.h"
@@ -34,13 +36,7 @@ using v1::SkeletonizeEvent;
 using v1::SkeletonizeRequest;
 using v1::SkeletonizeResponse;
 
-std::vector<float> Scan(synthetic::Shape shape, std::uint64_t points, std::uint64_t seed = 1) {
-  synthetic::ScanOptions o;
-  o.points = points;
-  o.seed = seed;
-  o.noise = 0.01;
-  return synthetic::GenerateScan(shape, o).xyz;
-}
+using testing_support::Scan;
 
 SkeletonizeRequest OptionsMessage(std::uint32_t k = 0, bool labels = false,
                                   std::uint64_t expected = 0) {
@@ -150,22 +146,7 @@ class ServerTest : public ::testing::Test {
   const std::vector<float> small_ = Scan(synthetic::Shape::kTube, 2000, 7);
 };
 
-void ExpectSameSkeleton(const Skeleton& a, const Skeleton& b) {
-  ASSERT_EQ(a.nodes.size(), b.nodes.size());
-  for (std::size_t i = 0; i < a.nodes.size(); ++i) {
-    EXPECT_EQ(a.nodes[i].position, b.nodes[i].position) << "node " << i;
-    EXPECT_EQ(a.nodes[i].weight, b.nodes[i].weight) << "node " << i;
-    EXPECT_EQ(a.nodes[i].radius, b.nodes[i].radius) << "node " << i;
-  }
-  EXPECT_EQ(a.edges, b.edges);
-  EXPECT_EQ(a.point_labels, b.point_labels);
-  EXPECT_EQ(a.stats.points, b.stats.points);
-  EXPECT_EQ(a.stats.max_points_per_leaf, b.stats.max_points_per_leaf);
-  EXPECT_EQ(a.stats.leaves, b.stats.leaves);
-  EXPECT_EQ(a.stats.graph_edges, b.stats.graph_edges);
-  EXPECT_EQ(a.stats.skeleton_nodes, b.stats.skeleton_nodes);
-  EXPECT_EQ(a.stats.cycles, b.stats.cycles);
-}
+using testing_support::ExpectSameSkeleton;
 
 Skeleton FromResponse(const SkeletonizeResponse& r) {
   absl::StatusOr<Skeleton> s = v1::FromProto(r);

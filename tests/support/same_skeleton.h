@@ -20,8 +20,11 @@ inline void ExpectSameSkeleton(const Skeleton& a, const Skeleton& b) {
   EXPECT_EQ(a.edges, b.edges);
   EXPECT_EQ(a.point_labels, b.point_labels);
   EXPECT_EQ(a.stats.points, b.stats.points);
+  EXPECT_EQ(a.stats.max_points_per_leaf, b.stats.max_points_per_leaf);
   EXPECT_EQ(a.stats.leaves, b.stats.leaves);
+  EXPECT_EQ(a.stats.graph_edges, b.stats.graph_edges);
   EXPECT_EQ(a.stats.skeleton_nodes, b.stats.skeleton_nodes);
+  EXPECT_EQ(a.stats.cycles, b.stats.cycles);
 }
 
 }  // namespace ogskel::testing_support
