@@ -282,12 +282,26 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
   }
 
   void OnDone() override {
+    {
+      // The worker's OnJobDone may still be returning from the step that
+      // let the call finish (OnDone can run on another thread before
+      // StartWrite or Finish has returned there): it deletes the reactor.
+      std::lock_guard<std::mutex> lock(mu_);
+      if (in_job_done_) {
+        delete_pending_ = true;
+        return;
+      }
+    }
+    Delete();
+  }
+
+ private:
+  void Delete() {
     SkeletonizerService* service = core_.service();
     delete this;
     service->CallDone();
   }
 
- private:
   void OnProgress(Phase phase, double fraction) {
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -310,8 +324,11 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
       FillResponse(*result, core_.job(), event->mutable_result());
       core_.set_stats(result->stats);
     }
+    absl::Status finish_with;
+    Step step;
     {
       std::lock_guard<std::mutex> lock(mu_);
+      in_job_done_ = true;
       job_done_ = true;
       progress_.reset();
       if (event) {
@@ -319,45 +336,67 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
       } else {
         final_status_ = result.status();
       }
+      // Decided under the same lock: once job_done_ is set, a write that
+      // completes on a gRPC thread may finish the call; in_job_done_ keeps
+      // OnDone from deleting the reactor under this (worker) thread.
+      step = NextStepLocked(&finish_with);
     }
-    Pump();
+    TakeStep(step, finish_with);
+    bool delete_now;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      in_job_done_ = false;
+      delete_now = delete_pending_;
+    }
+    if (delete_now) Delete();
   }
+
+  // Step is what Pump does next, outside mu_.
+  enum class Step { kNone, kWrite, kFinish };
 
   // Pump starts the next write, or finishes the call when all is written.
   void Pump() {
     absl::Status finish_with;
-    bool start_write = false;
+    Step step;
     {
       std::lock_guard<std::mutex> lock(mu_);
-      if (write_in_flight_ || finishing_) return;
-      std::optional<SkeletonizeEvent>* next = nullptr;
-      if (write_failed_) {
-        if (!job_done_) return;  // wait for the job (OnCancel cancelled it)
-        finish_with = final_status_.ok() ? absl::CancelledError("the stream broke") : final_status_;
-      } else if (accepted_) {
-        next = &accepted_;
-      } else if (progress_) {
-        next = &progress_;
-      } else if (result_) {
-        next = &result_;
-      } else if (job_done_) {
-        finish_with = final_status_;  // OK once the result is written
-      } else {
-        return;
-      }
-      if (next != nullptr) {
-        write_ = std::move(**next);
-        next->reset();
-        write_in_flight_ = true;
-        start_write = true;
-      } else {
-        finishing_ = true;
-      }
+      step = NextStepLocked(&finish_with);
     }
-    // Outside mu_: a reaction may run inline, and Finish() must be our last act.
-    if (start_write) {
-      StartWrite(&write_);
+    TakeStep(step, finish_with);
+  }
+
+  Step NextStepLocked(absl::Status* finish_with) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    if (write_in_flight_ || finishing_) return Step::kNone;
+    std::optional<SkeletonizeEvent>* next = nullptr;
+    if (write_failed_) {
+      if (!job_done_) return Step::kNone;  // wait for the job (OnCancel cancelled it)
+      *finish_with = final_status_.ok() ? absl::CancelledError("the stream broke") : final_status_;
+    } else if (accepted_) {
+      next = &accepted_;
+    } else if (progress_) {
+      next = &progress_;
+    } else if (result_) {
+      next = &result_;
+    } else if (job_done_) {
+      *finish_with = final_status_;  // OK once the result is written
     } else {
+      return Step::kNone;
+    }
+    if (next == nullptr) {
+      finishing_ = true;
+      return Step::kFinish;
+    }
+    write_ = std::move(**next);
+    next->reset();
+    write_in_flight_ = true;
+    return Step::kWrite;
+  }
+
+  // Outside mu_: a reaction may run inline, and Finish() must be our last act.
+  void TakeStep(Step step, const absl::Status& finish_with) {
+    if (step == Step::kWrite) {
+      StartWrite(&write_);
+    } else if (step == Step::kFinish) {
       FinishOnce(finish_with);
     }
   }
@@ -380,6 +419,8 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
 
   std::mutex mu_;
   bool write_in_flight_ ABSL_GUARDED_BY(mu_) = false;
+  bool in_job_done_ ABSL_GUARDED_BY(mu_) = false;     // OnJobDone is running
+  bool delete_pending_ ABSL_GUARDED_BY(mu_) = false;  // OnDone came meanwhile
   bool write_failed_ ABSL_GUARDED_BY(mu_) = false;
   bool job_done_ ABSL_GUARDED_BY(mu_) = false;
   bool finishing_ ABSL_GUARDED_BY(mu_) = false;

@@ -541,7 +541,8 @@ TEST(ServerBinary, ClientDestroyedRightAfterItsCallsIsSafe) {
     for (int i = 0; i < 3; ++i) calls.push_back((*client)->SkeletonizeAsync(View(xyz), {}, call));
     for (auto& f : calls) {
       auto r = f.get();
-      ASSERT_TRUE(r.ok()) << "round " << round << ": " << r.status();
+      ASSERT_TRUE(r.ok()) << "round " << round << ": " << r.status()
+                          << (server.Alive() ? "" : "\nthe server exited:\n" + server.Log());
     }
     client->reset();
   }
