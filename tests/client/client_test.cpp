@@ -28,6 +28,9 @@
 
 #include "support/gate.h"
 #include "support/run_cli.h"
+#include "support/same_skeleton.h"
+#include "support/scan.h"
+#include "support/server_process.h"
 #include "ogskel/client/client.h"
 #include "ogskel/core/skeletonize.h"
 #include "ogskel/server/server.h"
@@ -42,30 +45,10 @@ using server::Server;
 using server::ServerOptions;
 using server::SkeletonizeFn;
 
-std::vector<float> Scan(synthetic::Shape shape, std::uint64_t points, std::uint64_t seed = 1) {
-  synthetic::ScanOptions o;
-  o.points = points;
-  o.seed = seed;
-  o.noise = 0.01;
-  return synthetic::GenerateScan(shape, o).xyz;
-}
+using testing_support::Scan;
+using testing_support::View;
 
-PointCloudView View(const std::vector<float>& xyz) { return {xyz.data(), xyz.size() / 3}; }
-
-void ExpectSameSkeleton(const Skeleton& a, const Skeleton& b) {
-  ASSERT_EQ(a.nodes.size(), b.nodes.size());
-  for (std::size_t i = 0; i < a.nodes.size(); ++i) {
-    EXPECT_EQ(a.nodes[i].position, b.nodes[i].position) << "node " << i;
-    EXPECT_EQ(a.nodes[i].weight, b.nodes[i].weight) << "node " << i;
-    EXPECT_EQ(a.nodes[i].radius, b.nodes[i].radius) << "node " << i;
-  }
-  EXPECT_EQ(a.edges, b.edges);
-  EXPECT_EQ(a.point_labels, b.point_labels);
-  EXPECT_EQ(a.stats.points, b.stats.points);
-  EXPECT_EQ(a.stats.leaves, b.stats.leaves);
-  EXPECT_EQ(a.stats.skeleton_nodes, b.stats.skeleton_nodes);
-}
-
+using testing_support::ExpectSameSkeleton;
 using testing_support::Gate;
 using testing_support::Slurp;
 
@@ -321,8 +304,48 @@ TEST_F(ClientTest, FullQueueIsResourceExhaustedWithoutRetriesAndSucceedsWithThem
   std::lock_guard<std::mutex> lock(mu);
   ASSERT_GE(retries.size(), 1u);
   EXPECT_EQ(retries[0].first, 1);
-  // The server's grpc-retry-pushback-ms (2000) replaces the computed backoff.
+  // The server's grpc-retry-pushback-ms replaces the computed backoff: 2000
+  // while no job has finished (the server has nothing to estimate from).
   EXPECT_EQ(retries[0].second, std::chrono::milliseconds(2000));
+  EXPECT_TRUE(held.get().ok());
+}
+
+TEST_F(ClientTest, PushbackFollowsTheServersRecentJobTimes) {
+  ServerOptions options;
+  options.workers = 1;
+  options.queue_depth = 0;
+  Start(options);
+  // Jobs of a few milliseconds have finished: the server's hint is their
+  // mean run time per admitted job and worker, at least 50 ms, and well
+  // below both its no-history 2000 ms and this client's own backoff.
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(client_->Skeletonize(View(small_), {}).ok());
+  gate_.block = 1;
+  auto held = client_->SkeletonizeAsync(View(small_), {});
+  gate_.WaitStarted(1);
+  ClientOptions slow_backoff;
+  slow_backoff.initial_backoff = std::chrono::milliseconds(5000);
+  slow_backoff.max_backoff = std::chrono::milliseconds(5000);
+  slow_backoff.jitter = 0;
+  auto client = Client::Create("127.0.0.1:" + std::to_string(server_->port()), slow_backoff);
+  ASSERT_TRUE(client.ok()) << client.status();
+  std::mutex mu;
+  std::vector<std::chrono::milliseconds> delays;
+  CallOptions retry;
+  retry.max_attempts = 5;
+  retry.on_retry = [&](const absl::Status& s, int, std::chrono::milliseconds delay) {
+    EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      delays.push_back(delay);
+    }
+    gate_.Release();
+  };
+  auto r = (*client)->Skeletonize(View(small_), {}, retry);
+  EXPECT_TRUE(r.ok()) << r.status();
+  std::lock_guard<std::mutex> lock(mu);
+  ASSERT_GE(delays.size(), 1u);
+  EXPECT_GE(delays[0], std::chrono::milliseconds(50));
+  EXPECT_LT(delays[0], std::chrono::milliseconds(2000));
   EXPECT_TRUE(held.get().ok());
 }
 
@@ -336,7 +359,8 @@ TEST_F(ClientTest, RetriesStopAtTheDeadline) {
   gate_.WaitStarted(1);
   CallOptions call;
   call.max_attempts = 100;
-  call.timeout = std::chrono::milliseconds(1000);  // below the 2 s pushback
+  // Below the 2 s pushback the server sends while no job has finished.
+  call.timeout = std::chrono::milliseconds(1000);
   int retries = 0;
   call.on_retry = [&](const absl::Status&, int, std::chrono::milliseconds) { ++retries; };
   auto r = client_->Skeletonize(View(small_), {}, call);
@@ -476,78 +500,11 @@ TEST_F(ClientTest, Ipv4ListRoundRobinsOverTwoServers) {
 
 // ---- subprocesses: the real server binary and the CLI ----------------------
 
-int FreePort() {
-  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) return -1;
-  socklen_t len = sizeof addr;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  ::close(fd);
-  return ntohs(addr.sin_port);
-}
-
-// ServerProcess runs build/bin/ogskel-server on a free port.
-class ServerProcess {
- public:
-  explicit ServerProcess(std::vector<std::string> flags) {
-    port_ = FreePort();
-    std::vector<std::string> args = {OGSKEL_BIN_DIR "/ogskel-server",
-                                     "--address=127.0.0.1:" + std::to_string(port_),
-                                     "--log-level=warn"};
-    args.insert(args.end(), flags.begin(), flags.end());
-    pid_ = ::fork();
-    if (pid_ == 0) {
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      ::execv(argv[0], argv.data());
-      ::_exit(127);
-    }
-  }
-  ~ServerProcess() {
-    if (pid_ > 0) {
-      ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
-    }
-  }
-  std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
-
-  // WaitServing polls the health service (bounded) until it answers SERVING.
-  bool WaitServing(Client* client) {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (std::chrono::steady_clock::now() < deadline) {
-      CallOptions call;
-      call.timeout = std::chrono::milliseconds(500);
-      auto h = client->CheckHealth("", call);
-      if (h.ok() && *h == HealthStatus::kServing) return true;
-      int status;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return false;
-      }
-      std::this_thread::yield();
-    }
-    return false;
-  }
-
-  // Terminate sends SIGTERM and returns the exit status.
-  int Terminate() {
-    ::kill(pid_, SIGTERM);
-    int status = 0;
-    ::waitpid(pid_, &status, 0);
-    pid_ = -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-
- private:
-  int port_ = -1;
-  pid_t pid_ = -1;
-};
+using testing_support::ServerProcess;
 
 TEST(ServerBinary, SigtermDrainsAnAcceptedJobAndExitsZero) {
   ServerProcess server({"--workers=1", "--drain-seconds=120"});
+  ASSERT_TRUE(server.WaitStarted()) << server.Log();
   auto client = Client::Create(server.address());
   ASSERT_TRUE(client.ok());
   ASSERT_TRUE(server.WaitServing(client->get()));
@@ -566,6 +523,32 @@ TEST(ServerBinary, SigtermDrainsAnAcceptedJobAndExitsZero) {
   ASSERT_TRUE(local.ok());
   ExpectSameSkeleton(*r, *local);
   EXPECT_EQ(code, 0);
+}
+
+TEST(ServerBinary, ClientDestroyedRightAfterItsCallsIsSafe) {
+  // With the server in another process, a client's channel is the only user
+  // of gRPC's shared callback threads: destroying the client must release
+  // the channel on this thread, not leave its last reference to an attempt
+  // finishing on a gRPC thread (which made gRPC 1.51 free its completion
+  // queue twice). Each round makes a fresh client.
+  ServerProcess server({"--workers=2"});
+  ASSERT_TRUE(server.WaitStarted()) << server.Log();
+  const std::vector<float> xyz = Scan(synthetic::Shape::kTube, 500, 3);
+  for (int round = 0; round < 300; ++round) {
+    auto client = Client::Create(server.address());
+    ASSERT_TRUE(client.ok()) << client.status();
+    CallOptions call;
+    call.timeout = std::chrono::seconds(60);
+    std::vector<std::future<absl::StatusOr<Skeleton>>> calls;
+    for (int i = 0; i < 3; ++i) calls.push_back((*client)->SkeletonizeAsync(View(xyz), {}, call));
+    for (auto& f : calls) {
+      auto r = f.get();
+      ASSERT_TRUE(r.ok()) << "round " << round << ": " << r.status()
+                          << (server.Alive() ? "" : "\nthe server exited:\n" + server.Log());
+    }
+    client->reset();
+  }
+  EXPECT_TRUE(server.Alive());
 }
 
 class CliRemote : public ::testing::Test {
