@@ -127,13 +127,18 @@ export function defineChecks(label, objectsOf, { tls }) {
     }
   });
 
-  if (!tls) {
-    test(`${label}: probe and health-check flags exist in the CLI`, () => {
-      // The plaintext health command the TLS probes extend.
-      const help = run(cli, ["health", "--help"]).stdout;
-      for (const flag of ["--server", "--timeout"]) assert.ok(help.includes(`  ${flag} `), `ogskel health has no ${flag}`);
-    });
-  }
+  test(`${label}: probe and health-check flags exist in the CLI`, () => {
+    const help = run(cli, ["health", "--help"]).stdout;
+    // The plaintext health command the TLS probes extend.
+    for (const flag of ["--server", "--timeout"]) assert.ok(help.includes(`  ${flag} `), `ogskel health has no ${flag}`);
+    // Every flag an exec probe passes (--tls-ca, --tls-cert, ... with TLS).
+    const { container } = parts(objects());
+    for (const name of ["startupProbe", "readinessProbe", "livenessProbe"]) {
+      for (const arg of probeArgv(container[name]) ?? []) {
+        if (arg.startsWith("--")) assert.ok(help.includes(`  ${arg} `), `${name}: ogskel health has no ${arg}`);
+      }
+    }
+  });
 
   test(`${label}: terminationGracePeriodSeconds exceeds OGSKEL_DRAIN_SECONDS`, () => {
     const { pod, config } = parts(objects());
