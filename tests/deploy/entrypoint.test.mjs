@@ -8,7 +8,7 @@ import fs from "node:fs";
 import path from "node:path";
 import readline from "node:readline";
 import { spawn } from "node:child_process";
-import { requireEnv, run, which } from "./lib/tools.mjs";
+import { requireEnv, run, which, within } from "./lib/tools.mjs";
 import { execForm, instructionsOf, parseDockerfile } from "./lib/dockerfile.mjs";
 
 const cli = requireEnv("OGSKEL_CLI");
@@ -22,16 +22,6 @@ const runtime = parseDockerfile().stages.at(-1);
 const entrypoint = execForm(instructionsOf(runtime, "ENTRYPOINT")[0].args);
 const imageEnv = Object.fromEntries(instructionsOf(runtime, "ENV").flatMap((e) => e.words)
   .map((w) => [w.slice(0, w.indexOf("=")), w.slice(w.indexOf("=") + 1)]));
-
-// within fails instead of hanging when a step never happens (a guard, not a
-// timing assertion: an idle server starts and stops in well under a second).
-function within(promise, what, ms = 60_000) {
-  let timer;
-  const guard = new Promise((_, reject) => {
-    timer = setTimeout(() => reject(new Error(`no ${what} within ${ms / 1000} s`)), ms);
-  });
-  return Promise.race([promise, guard]).finally(() => clearTimeout(timer));
-}
 
 test("ENTRYPOINT ogskel-server as PID 1 serves, then drains and exits 0 on SIGTERM", async () => {
   assert.equal(entrypoint[0], path.basename(server));

@@ -11,7 +11,7 @@ import path from "node:path";
 import readline from "node:readline";
 import { spawn } from "node:child_process";
 import { assemble, workingCopy } from "./lib/k8s.mjs";
-import { requireEnv, run } from "./lib/tools.mjs";
+import { requireEnv, run, within } from "./lib/tools.mjs";
 
 const cli = requireEnv("OGSKEL_CLI");
 const serverBinary = requireEnv("OGSKEL_SERVER");
@@ -20,16 +20,6 @@ function only(objects, kind, name) {
   const found = objects.filter((o) => o.kind === kind && (!name || o.metadata.name === name));
   assert.equal(found.length, 1, `${kind} ${name ?? ""}: ${found.length} objects`);
   return found[0];
-}
-
-// within fails instead of hanging when a step never happens (a guard, not a
-// timing assertion).
-function within(promise, what, ms = 60_000) {
-  let timer;
-  const guard = new Promise((_, reject) => {
-    timer = setTimeout(() => reject(new Error(`no ${what} within ${ms / 1000} s`)), ms);
-  });
-  return Promise.race([promise, guard]).finally(() => clearTimeout(timer));
 }
 
 test("the TLS overlay's server refuses plaintext and tokenless calls, and its exec probes pass", async () => {

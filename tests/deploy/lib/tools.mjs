@@ -62,3 +62,13 @@ export function requireEnv(name) {
   }
   return value;
 }
+
+// within fails instead of hanging when a step never happens (a guard, not a
+// timing assertion).
+export function within(promise, what, ms = 60_000) {
+  let timer;
+  const guard = new Promise((_, reject) => {
+    timer = setTimeout(() => reject(new Error(`no ${what} within ${ms / 1000} s`)), ms);
+  });
+  return Promise.race([promise, guard]).finally(() => clearTimeout(timer));
+}
