@@ -331,9 +331,17 @@ TEST_F(ServerTest, DeadlineWhileRunningCancelsTheRun) {
   gate_.block = 1;
   StartServer(options);
   grpc::ClientContext ctx;
-  SetDeadline(&ctx, std::chrono::milliseconds(500));
+  // Long enough for the 500-point upload to reach the worker even under TSan
+  // on a loaded machine; the gate then holds the run until the deadline.
+  SetDeadline(&ctx, std::chrono::seconds(2));
   const CallResult r = Call(Messages(small_, 500, OptionsMessage()), &ctx);
   EXPECT_EQ(r.status.error_code(), grpc::DEADLINE_EXCEEDED);
+  {
+    std::lock_guard<std::mutex> lock(gate_.mu);
+    EXPECT_EQ(gate_.started, 1) << "the deadline passed before the job ran";
+  }
+  // Should the job never have run, the next one must not inherit its block.
+  gate_.Release();
   ExpectServing();
 }
 
