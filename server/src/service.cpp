@@ -53,10 +53,14 @@ class CallCore {
   }
 
   // EndOfStream is called when a read fails: the upload is complete, unless
-  // the call was cancelled.
+  // the call was cancelled. A read cut short by the deadline can arrive
+  // before IsCancelled() turns true: an incomplete upload past the deadline
+  // is the deadline's doing, not a malformed stream.
   absl::Status EndOfStream() {
     if (ctx_->IsCancelled()) return CancelStatus();
-    return job_->EndUpload();
+    absl::Status s = job_->EndUpload();
+    if (!s.ok() && CancelledByDeadline(ctx_->deadline())) return CancelStatus();
+    return s;
   }
 
   // Submit hands the job to the pool; returns the queue position.
