@@ -21,6 +21,7 @@
 #include "ogskel/synthetic/shapes.h"
 #include "support/gate.h"
 #include "support/run_cli.h"
+#include "support/scan.h"
 #include "support/test_certs.h"
 
 namespace ogskel {
@@ -132,12 +133,7 @@ class SecureClientTest : public ::testing::Test {
   Gate gate_;
   std::unique_ptr<Server> server_;
   std::string address_;
-  const std::vector<float> small_ = [] {
-    synthetic::ScanOptions o;
-    o.points = 2000;
-    o.seed = 7;
-    return synthetic::GenerateScan(synthetic::Shape::kTube, o).xyz;
-  }();
+  const std::vector<float> small_ = testing_support::Scan(synthetic::Shape::kTube, 2000, 7);
 };
 
 const TestCerts* SecureClientTest::certs_ = nullptr;

@@ -25,6 +25,7 @@
 #include "ogskel/client/client.h"
 #include "ogskel/core/skeletonize.h"
 #include "ogskel/synthetic/shapes.h"
+#include "support/scan.h"
 #include "support/server_process.h"
 
 namespace ogskel {
@@ -93,11 +94,7 @@ TEST(Soak, LoadWithinBudgetEveryJobOkOrRetriedResourceExhausted) {
   std::vector<std::vector<float>> clouds;
   std::vector<Skeleton> expected;
   for (int i = 0; i < 8; ++i) {
-    synthetic::ScanOptions o;
-    o.points = 10000 + 2000 * i;
-    o.seed = 500 + i;
-    o.noise = 0.01;
-    clouds.push_back(synthetic::GenerateScan(shapes[i % 4], o).xyz);
+    clouds.push_back(testing_support::Scan(shapes[i % 4], 10000 + 2000 * i, 500 + i));
     auto local = skeletonize({clouds.back().data(), clouds.back().size() / 3}, {});
     ASSERT_TRUE(local.ok()) << local.status();
     expected.push_back(std::move(*local));

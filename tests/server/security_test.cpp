@@ -23,6 +23,7 @@
 #include "ogskel/v1/convert.h"
 #include "ogskel/v1/skeletonizer.grpc.pb.h"
 #include "support/gate.h"
+#include "support/scan.h"
 #include "support/test_certs.h"
 
 namespace ogskel::server {
@@ -220,12 +221,7 @@ class SecureServerTest : public ::testing::Test {
   Gate gate_;
   std::unique_ptr<Server> server_;
   std::string target_;
-  const std::vector<float> small_ = [] {
-    synthetic::ScanOptions o;
-    o.points = 2000;
-    o.seed = 7;
-    return synthetic::GenerateScan(synthetic::Shape::kTube, o).xyz;
-  }();
+  const std::vector<float> small_ = testing_support::Scan(synthetic::Shape::kTube, 2000, 7);
 };
 
 const TestCerts* SecureServerTest::certs_ = nullptr;
