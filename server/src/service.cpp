@@ -453,18 +453,18 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
   double last_fraction_ ABSL_GUARDED_BY(mu_) = -1.0;
 };
 
-// Rejected*Reactor end a call at once with `status` and read nothing: a
-// refused client's upload is never buffered.
-class RejectedReadReactor final : public grpc::ServerReadReactor<SkeletonizeRequest> {
+// RejectedReactor ends a Skeletonize* call at once with `status` and reads
+// nothing: a refused client's upload is never buffered. A refused job is
+// still a job to the operator: counted by its code, without a queue wait,
+// before Finish() (as BeginFinish does).
+template <typename Reactor>
+class RejectedReactor final : public Reactor {
  public:
-  explicit RejectedReadReactor(const absl::Status& status) { Finish(v1::ToGrpcStatus(status)); }
-  void OnDone() override { delete this; }
-};
-
-class RejectedBidiReactor final
-    : public grpc::ServerBidiReactor<SkeletonizeRequest, SkeletonizeEvent> {
- public:
-  explicit RejectedBidiReactor(const absl::Status& status) { Finish(v1::ToGrpcStatus(status)); }
+  RejectedReactor(const absl::Status& status, Metrics* metrics) {
+    const grpc::Status grpc_status = v1::ToGrpcStatus(status);
+    metrics->JobFinished(grpc_status.error_code(), 0.0, -1.0);
+    this->Finish(grpc_status);
+  }
   void OnDone() override { delete this; }
 };
 
@@ -516,11 +516,6 @@ absl::Status SkeletonizerService::Authenticate(grpc::CallbackServerContext* cont
         .Str("peer", context->peer())
         .Str("code", absl::StatusCodeToString(status.code()))
         .Str("message", std::string(status.message()));
-    // A refused job is still a job to the operator: counted by its code,
-    // without a queue wait (GetServerInfo is no job).
-    if (std::string_view(method) != "GetServerInfo") {
-      metrics_->JobFinished(grpc::StatusCode::UNAUTHENTICATED, 0.0, -1.0);
-    }
   }
   return status;
 }
@@ -528,7 +523,7 @@ absl::Status SkeletonizerService::Authenticate(grpc::CallbackServerContext* cont
 grpc::ServerReadReactor<SkeletonizeRequest>* SkeletonizerService::Skeletonize(
     grpc::CallbackServerContext* context, v1::SkeletonizeResponse* response) {
   if (absl::Status s = Authenticate(context, "Skeletonize"); !s.ok()) {
-    return new RejectedReadReactor(s);
+    return new RejectedReactor<grpc::ServerReadReactor<SkeletonizeRequest>>(s, metrics_);
   }
   return new SkeletonizeReactor(this, context, response);
 }
@@ -536,7 +531,8 @@ grpc::ServerReadReactor<SkeletonizeRequest>* SkeletonizerService::Skeletonize(
 grpc::ServerBidiReactor<SkeletonizeRequest, SkeletonizeEvent>*
 SkeletonizerService::SkeletonizeStream(grpc::CallbackServerContext* context) {
   if (absl::Status s = Authenticate(context, "SkeletonizeStream"); !s.ok()) {
-    return new RejectedBidiReactor(s);
+    return new RejectedReactor<grpc::ServerBidiReactor<SkeletonizeRequest, SkeletonizeEvent>>(
+        s, metrics_);
   }
   return new StreamReactor(this, context);
 }
