@@ -1,10 +1,6 @@
 // End-to-end tests: run the built `ogskel` binary as a subprocess.
-#include <sys/wait.h>
-
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
 
 #include "commands.h"
@@ -12,6 +8,7 @@
 #include "gtest/gtest.h"
 #include "ogskel/formats/point_cloud_io.h"
 #include "ogskel/formats/skeleton_io.h"
+#include "support/run_cli.h"
 
 namespace ogskel::cli {
 namespace {
@@ -20,17 +17,8 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 
-struct Result {
-  int code = -1;
-  std::string out, err;
-};
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using Result = testing_support::CliResult;
+using testing_support::Slurp;
 
 class Cli : public ::testing::Test {
  protected:
@@ -44,16 +32,7 @@ class Cli : public ::testing::Test {
     if (!HasFailure()) fs::remove_all(dir_);
   }
   // Runs `ogskel ARGS` (a shell word list, relative paths are in dir_).
-  Result Run(const std::string& args) {
-    const std::string cmd = "cd '" + dir_.string() + "' && '" OGSKEL_BIN_DIR "/ogskel' " + args +
-                            " >stdout.txt 2>stderr.txt </dev/null";
-    const int status = std::system(cmd.c_str());
-    Result r;
-    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = Slurp(dir_ / "stdout.txt");
-    r.err = Slurp(dir_ / "stderr.txt");
-    return r;
-  }
+  Result Run(const std::string& args) { return testing_support::RunCli(dir_, args); }
   fs::path dir_;
 };
 
