@@ -6,19 +6,11 @@
 
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
 
-namespace ogskel::testing_support {
+#include "support/slurp.h"
 
-// Slurp returns the whole file ("" when it cannot be read).
-inline std::string Slurp(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+namespace ogskel::testing_support {
 
 struct CliResult {
   int code;  // exit code; -1 when killed by a signal

@@ -17,7 +17,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -25,6 +24,7 @@
 
 #include "gtest/gtest.h"
 #include "ogskel/client/client.h"
+#include "support/slurp.h"
 
 namespace ogskel::testing_support {
 
@@ -154,12 +154,7 @@ class ServerProcess {
   }
 
   // Log is everything the server wrote to stdout and stderr so far.
-  std::string Log() const {
-    std::ifstream in(log_path_, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+  std::string Log() const { return Slurp(log_path_); }
 
   // LogLines returns the complete JSON log lines whose event is `event`.
   std::vector<std::string> LogLines(const std::string& event) const {

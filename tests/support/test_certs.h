@@ -14,10 +14,10 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 
 #include "gtest/gtest.h"
+#include "support/slurp.h"
 
 namespace ogskel::testing_support {
 
@@ -71,12 +71,7 @@ class TestCerts {
   }
 
   std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-  std::string Read(const std::string& name) const {
-    std::ifstream in(dir_ / name, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-  }
+  std::string Read(const std::string& name) const { return Slurp(dir_ / name); }
   const std::filesystem::path& dir() const { return dir_; }
 
  private:
