@@ -22,7 +22,10 @@ WorkerPool::WorkerPool(int workers, int queue_depth) : queue_depth_(std::max(0, 
 
 WorkerPool::~WorkerPool() { Shutdown(); }
 
-absl::Status WorkerPool::FullErrorLocked() const {
+absl::Status WorkerPool::AdmitLocked() const {
+  if (stopping_) return absl::UnavailableError("server is shutting down");
+  if (running_ + queue_.size() < threads_.size() + queue_depth_) return absl::OkStatus();
+  // Every refusal counts towards RetryHint's contention factor.
   contention_ = std::min(kMaxContention, contention_ * kContentionStep);
   return absl::ResourceExhaustedError(absl::StrFormat(
       "server busy: %d jobs running and %d queued, the queue is full (--workers=%d, "
@@ -32,17 +35,14 @@ absl::Status WorkerPool::FullErrorLocked() const {
 
 absl::Status WorkerPool::CheckCapacity() const {
   std::lock_guard<std::mutex> lock(mu_);
-  if (stopping_) return absl::UnavailableError("server is shutting down");
-  if (running_ + queue_.size() >= threads_.size() + queue_depth_) return FullErrorLocked();
-  return absl::OkStatus();
+  return AdmitLocked();
 }
 
 absl::StatusOr<std::uint32_t> WorkerPool::Submit(std::shared_ptr<PoolTask> task) {
   std::uint32_t ahead;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (stopping_) return absl::UnavailableError("server is shutting down");
-    if (running_ + queue_.size() >= threads_.size() + queue_depth_) return FullErrorLocked();
+    if (absl::Status s = AdmitLocked(); !s.ok()) return s;
     ahead = static_cast<std::uint32_t>(queue_.size());
     queue_.push_back(std::move(task));
   }

@@ -73,7 +73,10 @@ class WorkerPool {
 
  private:
   void WorkerLoop();
-  absl::Status FullErrorLocked() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // AdmitLocked: OK when a task may be queued now; Unavailable while
+  // stopping; ResourceExhausted when full, which also counts the refusal
+  // towards RetryHint's contention factor.
+  absl::Status AdmitLocked() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const int queue_depth_;
   mutable std::mutex mu_;
