@@ -18,14 +18,18 @@ cd "$(dirname "$0")/.."
 PACKAGES=(build-essential cmake ninja-build ccache pkg-config zlib1g-dev python3-grpcio python3-grpc-tools
   libabsl-dev libspdlog-dev libgtest-dev libgmock-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc libssl-dev
-  prometheus-cpp-dev openssl curl clang libclang-rt-14-dev nodejs)
+  prometheus-cpp-dev)
+# Only the tests need these (test certificates, the fuzzers, the deploy checks):
+# `build` and `demo`, and so the image's build stage, do without them.
+TEST_PACKAGES=(openssl clang libclang-rt-14-dev nodejs)
 JOBS="${OGSKEL_JOBS:-$(nproc)}"
 
 log() { printf '\033[1m==> %s\033[0m\n' "$*" >&2; }
 
-setup() {
+# install_missing PACKAGE...: apt-get install those not installed yet.
+install_missing() {
   local missing=()
-  for p in "${PACKAGES[@]}"; do
+  for p in "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   if ((${#missing[@]} == 0)); then log "setup: all packages present"; return; fi
@@ -36,18 +40,15 @@ setup() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
-# setup_test_tools: the npm tools the deploy tests use (tests/deploy/package.json,
-# exact versions from its package-lock.json). Not part of `build`, so the image
-# build needs neither npm nor the npm registry. Debian's `npm` package only when
+setup() { install_missing "${PACKAGES[@]}"; }
+
+# setup_test_tools: TEST_PACKAGES, and the npm tools the deploy tests use
+# (tests/deploy/package.json, exact versions from its package-lock.json). Not
+# part of `build`, so the image build needs neither npm nor the npm registry. Debian's `npm` package only when
 # there is no npm at all: nodejs from nodesource ships its own and conflicts with it.
 setup_test_tools() {
-  if ! command -v npm >/dev/null; then
-    log "setup: installing npm"
-    local sudo=""
-    [ "$(id -u)" -eq 0 ] || sudo="sudo"
-    $sudo apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends npm
-  fi
+  install_missing "${TEST_PACKAGES[@]}"
+  command -v npm >/dev/null || install_missing npm
   # npm ci writes node_modules/.package-lock.json; newer than the lock = up to date.
   if [ tests/deploy/node_modules/.package-lock.json -nt tests/deploy/package-lock.json ]; then
     return
