@@ -212,7 +212,7 @@ int main(int argc, char** argv) {
   }
 
   ogskel::SkeletonizeOptions options;
-  options.max_points_per_leaf = static_cast<std::uint32_t>(k);
+  options.octree.max_points_per_leaf = static_cast<std::uint32_t>(k);
   if (absl::Status s = ogskel::ValidateOptions(options); !s.ok())
     return Usage(std::string(s.message()).c_str());
 

@@ -4,7 +4,7 @@
 // junctions equal except for genus2, where two branch points may merge).
 // Usage: topology_eval [--points N] [--seeds S] [--raw] [--set OPTION=VALUE]...
 // --set changes one SkeletonizeOptions field for an ablation, e.g.
-// --set spur_length=0 (see SetOption for the names).
+// --set spurs.min_reach=0 (see SetOption for the names).
 // Prints a Markdown table (successes / seeds per cell) and a total line.
 #include <cstdio>
 #include <cstdlib>
@@ -39,27 +39,33 @@ const Condition kConditions[] = {
      }},
 };
 
-// Sets one numeric or boolean option by name; false for an unknown name.
+// Sets one numeric or boolean option by its path in SkeletonizeOptions; false
+// for an unknown name.
 bool SetOption(ogskel::SkeletonizeOptions& o, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos) return false;
   const std::string name = assignment.substr(0, eq);
   const double v = std::atof(assignment.c_str() + eq + 1);
-  if (name == "slab_width") o.slab_width = v;
-  else if (name == "local_slab_width") o.local_slab_width = v;
-  else if (name == "spur_length") o.spur_length = v;
-  else if (name == "spur_min_weight") o.spur_min_weight = v;
-  else if (name == "loop_collapse") o.loop_collapse = v;
-  else if (name == "long_edge_factor") o.long_edge_factor = v;
-  else if (name == "bridge_gap") o.bridge_gap = v;
-  else if (name == "min_component_fraction") o.min_component_fraction = v;
-  else if (name == "node_spacing") o.node_spacing = v;
-  else if (name == "degenerate_floor") o.degenerate_floor = v;
-  else if (name == "smoothing_iterations") o.smoothing_iterations = int(v);
-  else if (name == "remove_stray_points") o.remove_stray_points = v != 0;
-  else if (name == "recenter") o.recenter = v != 0;
-  else return false;
-  return true;
+#define OGSKEL_OPTION(path, field)   \
+  if (name == path) {                \
+    o.field = decltype(o.field)(v); \
+    return true;                     \
+  }
+  OGSKEL_OPTION("sampling.max_working_points", sampling.max_working_points)
+  OGSKEL_OPTION("neighbors.edge_radius", neighbors.edge_radius)
+  OGSKEL_OPTION("neighbors.stray_factor", neighbors.stray_factor)
+  OGSKEL_OPTION("reeb.slab_width", reeb.slab_width)
+  OGSKEL_OPTION("reeb.gap_fill_straightness", reeb.gap_fill_straightness)
+  OGSKEL_OPTION("reeb.min_component_fraction", reeb.min_component_fraction)
+  OGSKEL_OPTION("kisses.enabled", kisses.enabled)
+  OGSKEL_OPTION("loops.min_width", loops.min_width)
+  OGSKEL_OPTION("loops.inside_winding", loops.inside_winding)
+  OGSKEL_OPTION("bridges.max_gap", bridges.max_gap)
+  OGSKEL_OPTION("spurs.min_slabs", spurs.min_slabs)
+  OGSKEL_OPTION("spurs.min_reach", spurs.min_reach)
+  OGSKEL_OPTION("embedding.boundary_nodes", embedding.boundary_nodes)
+#undef OGSKEL_OPTION
+  return false;
 }
 
 }  // namespace

@@ -7,9 +7,13 @@ add_library(ogskel_core
   src/octree.cpp
   src/octree_graph.cpp
   src/reduction.cpp
-  src/slab_reduction.cpp
-  src/outlier_filter.cpp
-  src/refine.cpp
+  src/working_points.cpp
+  src/kd_tree.cpp
+  src/neighbor_graph.cpp
+  src/reeb_graph.cpp
+  src/sample_geometry.cpp
+  src/reeb_cleanup.cpp
+  src/embedding.cpp
   src/geometry.cpp
   src/skeletonize.cpp
 )

@@ -98,7 +98,7 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
   SkeletonizeOptions options;
   auto k = args.GetUint("k", 0, 0, 1ull << 31);
   if (!k.ok()) return UsageError(kCmd, k.status());
-  options.max_points_per_leaf = static_cast<std::uint32_t>(*k);
+  options.octree.max_points_per_leaf = static_cast<std::uint32_t>(*k);
   options.raw = args.Has("raw");
   const auto labels = args.Value("labels");
   options.compute_labels = labels.has_value();

@@ -68,6 +68,12 @@ bool RadixSort(std::vector<std::uint64_t>& keys, std::vector<std::uint32_t>& ind
 
 }  // namespace
 
+std::uint32_t EffectiveMaxPointsPerLeaf(const OctreeOptions& options, std::size_t n) {
+  if (options.max_points_per_leaf != 0) return options.max_points_per_leaf;
+  const auto k = static_cast<std::uint32_t>(std::ceil(std::sqrt(double(n))));
+  return std::max<std::uint32_t>(1, k);
+}
+
 std::uint64_t MortonEncode(std::uint32_t x, std::uint32_t y, std::uint32_t z) {
   return Spread3(x) | (Spread3(y) << 1) | (Spread3(z) << 2);
 }
@@ -174,7 +180,7 @@ absl::StatusOr<Octree> BuildOctree(PointCloudView cloud, const OctreeOptions& op
   };
   std::vector<Pending> stack;
   stack.push_back({0, 0, 0, static_cast<std::uint32_t>(n)});
-  const std::uint32_t k = std::max<std::uint32_t>(1, options.max_points_per_leaf);
+  const std::uint32_t k = EffectiveMaxPointsPerLeaf(options, n);
   const std::uint32_t max_depth =
       static_cast<std::uint32_t>(std::clamp(options.max_depth, 1, kMaxOctreeDepth));
   std::size_t visited = 0;

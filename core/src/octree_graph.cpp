@@ -87,57 +87,6 @@ std::vector<FaceAdjacency> FaceAdjacentLeaves(const Octree& tree) {
   return out;
 }
 
-std::vector<FaceAdjacency> DiagonalAdjacentLeaves(const Octree& tree) {
-  std::vector<FaceAdjacency> out;
-  std::vector<std::uint32_t> found;  // this leaf's larger-or-equal diagonal neighbours
-  for (std::uint32_t i = 0; i < tree.leaves.size(); ++i) {
-    const OctreeLeaf& leaf = tree.leaves[i];
-    const std::int64_t span = leaf.span();
-    found.clear();
-    for (int dx = -1; dx <= 1; ++dx) {
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dz = -1; dz <= 1; ++dz) {
-          const int nonzero = (dx != 0) + (dy != 0) + (dz != 0);
-          if (nonzero < 2) continue;  // itself or a face neighbour
-          const int d[3] = {dx, dy, dz};
-          std::array<std::int64_t, 3> probe;
-          for (int a = 0; a < 3; ++a) {
-            probe[a] = leaf.corner[a] + (d[a] > 0 ? span : d[a] < 0 ? -1 : 0);
-          }
-          const std::int64_t j = tree.FindLeaf(probe);
-          if (j < 0) continue;
-          const OctreeLeaf& other = tree.leaves[j];
-          if (other.depth > leaf.depth) continue;
-          // A larger leaf found diagonally may still share a face with this
-          // one (the probe left through a face of it); skip those.
-          bool shares_face = false;
-          for (int a = 0; a < 3 && !shares_face; ++a) {
-            int touching = 0, overlapping = 0;
-            for (int b = 0; b < 3; ++b) {
-              const std::int64_t lo1 = leaf.corner[b], hi1 = lo1 + span;
-              const std::int64_t lo2 = other.corner[b], hi2 = lo2 + other.span();
-              if (b == a) touching = (hi1 == lo2 || hi2 == lo1);
-              else overlapping += (lo1 < hi2 && lo2 < hi1);
-            }
-            shares_face = touching && overlapping == 2;
-          }
-          if (shares_face) continue;
-          if (other.depth == leaf.depth) {
-            const int first = dx != 0 ? dx : dy != 0 ? dy : dz;  // once per equal pair
-            if (first < 0) continue;
-          }
-          found.push_back(static_cast<std::uint32_t>(j));
-        }
-      }
-    }
-    // A larger leaf can be reached through several diagonal probes.
-    std::sort(found.begin(), found.end());
-    found.erase(std::unique(found.begin(), found.end()), found.end());
-    for (std::uint32_t j : found) out.push_back({i, j, 0});
-  }
-  return out;
-}
-
 CellMoments MomentsOfPoints(PointCloudView cloud, const std::uint32_t* indices, std::size_t count) {
   CellMoments m;
   m.count = double(count);
@@ -218,13 +167,6 @@ absl::StatusOr<OctreeGraph> BuildOctreeGraph(const Octree& tree, PointCloudView 
         ComputeConnectionTerms(graph.moments[e.from], graph.moments[e.to], LabelAxis(e.label));
     const double f = FloorFor(graph, e, options.degenerate_floor);
     if (ConnectionCriterion(t, f, f)) graph.edges.push_back(e);
-  }
-  if (options.diagonal_edges) {
-    for (const FaceAdjacency& e : DiagonalAdjacentLeaves(tree)) {
-      const ConnectionTerms t = ComputeConnectionTerms(graph.moments[e.from], graph.moments[e.to], 0);
-      const double f = FloorFor(graph, e, options.degenerate_floor);
-      if (ConnectionCriterion(t, f, f)) graph.diagonal_edges.push_back(e);
-    }
   }
   return graph;
 }

@@ -17,7 +17,7 @@ static_assert(sizeof(float) == 4 && std::numeric_limits<float>::is_iec559);
 
 absl::StatusOr<SkeletonizeOptions> ToCoreOptions(const JobOptions& options) {
   SkeletonizeOptions out;
-  out.max_points_per_leaf = options.max_points_per_leaf();
+  out.octree.max_points_per_leaf = options.max_points_per_leaf();
   out.raw = options.raw();
   out.compute_labels = options.return_labels();
   if (absl::Status s = ValidateOptions(out); !s.ok()) {
@@ -28,7 +28,7 @@ absl::StatusOr<SkeletonizeOptions> ToCoreOptions(const JobOptions& options) {
 
 JobOptions ToProtoOptions(const SkeletonizeOptions& options) {
   JobOptions out;
-  out.set_max_points_per_leaf(options.max_points_per_leaf);
+  out.set_max_points_per_leaf(options.octree.max_points_per_leaf);
   out.set_raw(options.raw);
   out.set_return_labels(options.compute_labels);
   return out;

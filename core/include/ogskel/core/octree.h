@@ -11,14 +11,23 @@
 
 namespace ogskel {
 
-// How cells are split: while a cell holds more than max_points_per_leaf
-// points and is shallower than max_depth (paper: K = sqrt(N)).
+inline constexpr int kMaxOctreeDepth = 20;  // 3 bits per level in a 64-bit Morton code
+
+// How cells are split: while a cell holds more than K points and is shallower
+// than max_depth (paper Sec. 2.1).
 struct OctreeOptions {
-  std::uint32_t max_points_per_leaf = 1;  // K >= 1
-  int max_depth = 20;                     // 1 .. kMaxOctreeDepth
+  // K, the most points a leaf may hold before it is split. 0 selects the
+  // paper's K = ceil(sqrt(N)), which minimises its cost model N^2/K + K N.
+  // Valid: 0, or 1 .. 2^31.
+  std::uint32_t max_points_per_leaf = 0;
+  // Deepest level (root = 0): cells there are not split even when they hold
+  // more than K points (duplicated points cannot be separated). Valid: 1 ..
+  // kMaxOctreeDepth (Morton codes use 3 bits per level).
+  int max_depth = kMaxOctreeDepth;
 };
 
-inline constexpr int kMaxOctreeDepth = 20;  // 3 bits per level in a 64-bit Morton code
+// EffectiveMaxPointsPerLeaf: the K BuildOctree uses for n points.
+std::uint32_t EffectiveMaxPointsPerLeaf(const OctreeOptions& options, std::size_t n);
 
 // One non-empty leaf. Its points are sorted_points[begin, end) of the octree.
 // The cell is the cube [corner, corner + 2^(kMaxOctreeDepth - depth)) in

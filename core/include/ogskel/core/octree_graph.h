@@ -58,7 +58,7 @@ ConnectionTerms ComputeConnectionTerms(const CellMoments& a, const CellMoments& 
 
 // Eq. 2.2: connect iff d12 / 16 <= min(d1, d2). Each of d1, d2 is first raised
 // to its floor (BuildOctreeGraph uses (degenerate_floor * the smaller cell
-// width)^2, see SkeletonizeOptions::degenerate_floor), so that a cell with one
+// width)^2, see GraphOptions::degenerate_floor), so that a cell with one
 // point or a flat patch perpendicular to u (d = 0) can still connect when its
 // points lie close to the neighbour's.
 bool ConnectionCriterion(const ConnectionTerms& terms, double floor1, double floor2);
@@ -75,15 +75,13 @@ struct FaceAdjacency {
 // from the smaller (or, for equal sizes, the lower-coordinate) leaf. O(L log L).
 std::vector<FaceAdjacency> FaceAdjacentLeaves(const Octree& tree);
 
-// DiagonalAdjacentLeaves lists every pair of leaves that touch along an edge
-// or at a corner but share no face (the other 20 of the 26 neighbour
-// directions), each pair once, by the same smaller-side rule. `label` is
-// unused (0). O(L log L).
-std::vector<FaceAdjacency> DiagonalAdjacentLeaves(const Octree& tree);
-
 struct GraphOptions {
-  double degenerate_floor = 0.144337567;  // see SkeletonizeOptions
-  bool diagonal_edges = false;            // also fill OctreeGraph::diagonal_edges
+  // Degenerate cells (one point, or points in a plane perpendicular to the
+  // edge) have d = 0 in Eq. 2.2 and would never connect. The mean squared
+  // distance of a cell is floored at (degenerate_floor * the smaller cell's
+  // width)^2; the default 1/sqrt(48) is a quarter of the value for a
+  // uniformly filled cell (w^2 / 12). Valid: 0 .. 1 (0 disables the floor).
+  double degenerate_floor = 0.144337567;
 };
 
 // The octree graph: one vertex per leaf (same index), edges that passed
@@ -93,11 +91,6 @@ struct OctreeGraph {
   std::vector<double> cell_width;    // per vertex, input units
   std::vector<FaceAdjacency> edges;
   std::uint64_t candidate_edges = 0;
-  // Beyond the paper: edge- and corner-adjacent leaves that pass Eq. 2.2.
-  // Not part of the octree graph proper (no direction label); the slab
-  // reduction uses them so that a level set crossing the cells diagonally
-  // stays connected.
-  std::vector<FaceAdjacency> diagonal_edges;
 };
 
 // ComputeLeafMoments gives the moments of each leaf's points (two passes over

@@ -1,0 +1,44 @@
+// ogskel/core/embedding.h: from a reduced graph to the output skeleton: node
+// positions, radii, weights, edges and the point labels (paper Sec. 2.3).
+#pragma once
+
+#include "absl/status/statusor.h"
+#include "ogskel/core/neighbor_graph.h"
+#include "ogskel/core/octree.h"
+#include "ogskel/core/octree_graph.h"
+#include "ogskel/core/point_cloud.h"
+#include "ogskel/core/reduction.h"
+#include "ogskel/core/reeb_graph.h"
+#include "ogskel/core/run_control.h"
+#include "ogskel/core/skeleton.h"
+#include "ogskel/core/working_points.h"
+
+namespace ogskel {
+
+struct EmbeddingOptions {
+  // Beyond the paper: between two nodes, a node at the centroid of the samples
+  // where their pieces meet. The centroids of two large neighbouring pieces
+  // (a junction and the first piece of a limb) can be far apart, and the
+  // straight edge between them may leave a concave part of the shape; through
+  // the piece boundary it follows the shape. Its weight is 0 (it absorbs no
+  // point). Valid: true / false.
+  bool boundary_nodes = true;
+};
+
+// EmbedReebGraph: one node per alive Reeb node at the point-weighted centroid
+// of its samples (paper Eq. 3), radius = Spread of its samples; with
+// labels, point_labels[i] = the node whose samples (or absorbed samples)
+// include point i's sample, kNoNode for stray points and dropped components.
+absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree,
+                                        const WorkingPoints& points, const NeighborGraph& graph,
+                                        const ReebGraph& reeb, const EmbeddingOptions& options,
+                                        bool compute_labels, RunControl* control);
+
+// EmbedReducedGraph (the paper's path): one node per reduced vertex at its
+// weighted centroid (Eq. 3), radius = CellMoments::SpreadAcross, labels by
+// leaf.
+absl::StatusOr<Skeleton> EmbedReducedGraph(PointCloudView cloud, const Octree& tree,
+                                           const ReducedGraph& reduced, bool compute_labels,
+                                           RunControl* control);
+
+}  // namespace ogskel

@@ -1,0 +1,61 @@
+// ogskel/core/neighbor_graph.h: which working points are neighbours on the
+// shape (beyond the paper).
+//
+// The paper joins face-adjacent octree cells by a moment criterion (Eq. 2.2).
+// Cells that share a face but hold the two sides of a narrow gap (an arm beside
+// the torso, the two sides of a hole) pass it, and the skeleton then cuts across
+// the gap. Here two samples are joined only when they are close on the scale of
+// the local sample spacing, so nothing is ever connected across a gap wider
+// than about two spacings (GEL's local separators and most point-based
+// skeletonizers use the same rule).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "ogskel/core/run_control.h"
+#include "ogskel/core/working_points.h"
+
+namespace ogskel {
+
+struct NeighborGraphOptions {
+  // The local spacing s_i of a sample is the distance to its k-th nearest
+  // sample; k = 8 averages out the randomness of a scan's sampling while
+  // staying local. Valid: 2 .. 32.
+  int spacing_neighbors = 8;
+  // Samples i, j are neighbours when |p_i - p_j| <= edge_radius * max(s_i, s_j).
+  // 1.2 joins about ten neighbours per sample on a surface, keeps gaps wider
+  // than about two spacings open, and needs no more than the nearest
+  // `candidates` samples. Valid: 0.5 .. 4.
+  double edge_radius = 1.2;
+  // Nearest samples examined per sample. Valid: spacing_neighbors .. 64.
+  int candidates = 20;
+  // Stray points (in the air, or a scanner's mixed pixels): samples whose
+  // spacing exceeds stray_factor times the median spacing are dropped. 0
+  // disables. Valid: 0, or 1.5 .. 100.
+  double stray_factor = 3.0;
+};
+
+// NeighborGraph: undirected edges between the kept samples, as a compressed
+// adjacency (each edge in both lists), neighbours of i sorted by index.
+struct NeighborGraph {
+  std::vector<char> stray;          // per sample: dropped before the graph
+  std::vector<double> spacing;      // s_i (0 for strays)
+  double median_spacing = 0;        // median s_i of the kept samples (> 0)
+  std::vector<std::uint32_t> offset;  // size() + 1
+  std::vector<std::uint32_t> neighbor;
+  std::vector<float> length;        // |p_i - p_j| per entry
+
+  std::size_t size() const { return spacing.size(); }
+  std::uint32_t degree(std::uint32_t i) const { return offset[i + 1] - offset[i]; }
+};
+
+// BuildNeighborGraph: two k-d tree passes (strays are found on all samples,
+// spacings and edges on the rest). O(S log S) for S samples. Errors:
+// InvalidArgument when no sample is left, Cancelled.
+absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
+                                                 const NeighborGraphOptions& options,
+                                                 RunControl* control);
+
+}  // namespace ogskel

@@ -1,0 +1,92 @@
+// ogskel/core/reeb_cleanup.h: the clean-up passes over the Reeb graph (beyond
+// the paper), in the order skeletonize() runs them.
+//
+// A scan differs from its shape where two parts touch (a kiss), where the
+// surface is missing (holes, one-sided views, the random gaps of sampling) and
+// where noise raises small bumps. Each pass below removes one kind of
+// difference; the tests in tests/core/reeb_cleanup_test.cpp show each on a tiny
+// graph.
+#pragma once
+
+#include "absl/status/status.h"
+#include "ogskel/core/neighbor_graph.h"
+#include "ogskel/core/reeb_graph.h"
+#include "ogskel/core/run_control.h"
+#include "ogskel/core/working_points.h"
+
+namespace ogskel {
+
+// Two tubes touching side by side (the knees of a standing animal) join in the
+// scan although the shape has no loop there. The loop then closes through a
+// short chain of pieces that hold both tubes' cross-sections, pinched where
+// they touch, with two tubes entering and two leaving (an X). SplitKisses
+// splits such a chain into one chain per tube, assigning each sample to the
+// nearer of the two tubes' axes.
+struct KissOptions {
+  bool enabled = true;
+  // A piece is pinched when the distance from its centroid to its nearest
+  // sample is below this fraction of its RMS radius (a ring: about 1; two
+  // touching rings: near 0). Valid: 0 .. 1.
+  double pinch_ratio = 0.3;
+  // Each half of a split piece must be at least this far from pinched, and
+  // less pinched than the piece (by 10%), or the split is not made. Valid:
+  // 0 .. 1.
+  double half_ratio = 0.05;
+  // Longest chain of touching pieces that is split. Valid: 1 .. 64.
+  int max_chain = 8;
+};
+absl::Status SplitKisses(const WorkingPoints& points, const NeighborGraph& graph,
+                         const KissOptions& options, ReebGraph* reeb, RunControl* control);
+
+// A loop of the Reeb graph is a tunnel of the shape only when the space its two
+// branches enclose is empty. SimplifyLoops merges the branches of every other
+// loop, level by level:
+//  - loops around a gap narrower than min_width spacings (sampling gaps, not
+//    tunnels the data can resolve);
+//  - loops whose branches enclose the inside of the shape (a hole in the
+//    surface, a one-sided view): the generalized winding number (Jacobson et
+//    al. 2013) of the sampled surface, with normals pointing to their piece's
+//    centroid, exceeds inside_winding all along the segment between the two
+//    branches.
+// Branches are merged only when the merged piece is one cross-section (a
+// least-squares circle fits it within coherence_residual), so two separate
+// tubes are never fused into one.
+struct LoopOptions {
+  // Valid: 0 .. 100 (median spacings).
+  double min_width = 2.5;
+  // Winding number above which a point counts as inside the shape: 1 inside a
+  // closed scan, about 0.5 inside a one-sided one, 0 outside. Valid: 0 .. 1.
+  double inside_winding = 0.3;
+  // Valid: 0 .. 10.
+  double coherence_residual = 0.3;
+};
+absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& graph,
+                           const LoopOptions& options, ReebGraph* reeb, RunControl* control);
+
+// A hole in the scan that cuts a limb all the way round, or a gap of missing
+// data, leaves a piece of the shape as its own component. BridgeGaps joins
+// each component to the rest by an edge between the nodes holding the closest
+// pair of samples, nearest first, when that gap is at most max_gap median
+// spacings (Kruskal order: the result does not depend on component order).
+struct BridgeOptions {
+  // 0 disables. Valid: 0 .. 1000.
+  double max_gap = 12.0;
+};
+absl::Status BridgeGaps(const WorkingPoints& points, const NeighborGraph& graph,
+                        const BridgeOptions& options, ReebGraph* reeb, RunControl* control);
+
+// A bump of noise or a few stray points near the surface gives a short branch.
+// PruneSpurs removes branches from a junction to a tip that span fewer than
+// min_slabs slabs, or whose tip lies within min_reach times the junction's
+// radius of the junction's centre (inside the parent's body: a bump, not a
+// limb), repeatedly. Their points are labelled with the junction.
+struct SpurOptions {
+  // Valid: 0 .. 100.
+  double min_slabs = 2.0;
+  // Valid: 0 .. 100.
+  double min_reach = 1.0;
+};
+absl::Status PruneSpurs(const WorkingPoints& points, const SpurOptions& options, ReebGraph* reeb,
+                        RunControl* control);
+
+}  // namespace ogskel

@@ -1,0 +1,128 @@
+#include "kd_tree.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace ogskel {
+namespace {
+
+constexpr std::uint32_t kLeafSize = 12;
+constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+double Distance2(const KdTree::Point& a, const KdTree::Point& b) {
+  const double dx = a[0] - b[0], dy = a[1] - b[1], dz = a[2] - b[2];
+  return dx * dx + dy * dy + dz * dz;
+}
+
+}  // namespace
+
+KdTree::KdTree(const std::vector<Point>& points) : points_(points), order_(points.size()) {
+  for (std::uint32_t i = 0; i < order_.size(); ++i) order_[i] = i;
+  nodes_.reserve(2 * (points.size() / kLeafSize + 1));
+  if (!points.empty()) Build(0, static_cast<std::uint32_t>(points.size()));
+}
+
+std::uint32_t KdTree::Build(std::uint32_t begin, std::uint32_t end) {
+  const std::uint32_t id = static_cast<std::uint32_t>(nodes_.size());
+  nodes_.push_back({});
+  Node node;
+  node.begin = begin;
+  node.end = end;
+  node.lo = node.hi = points_[order_[begin]];
+  for (std::uint32_t k = begin + 1; k < end; ++k) {
+    const Point& p = points_[order_[k]];
+    for (int a = 0; a < 3; ++a) {
+      node.lo[a] = std::min(node.lo[a], p[a]);
+      node.hi[a] = std::max(node.hi[a], p[a]);
+    }
+  }
+  if (end - begin > kLeafSize) {
+    int axis = 0;
+    for (int a = 1; a < 3; ++a) {
+      if (node.hi[a] - node.lo[a] > node.hi[axis] - node.lo[axis]) axis = a;
+    }
+    if (node.hi[axis] > node.lo[axis]) {
+      const std::uint32_t mid = begin + (end - begin) / 2;
+      // Ties by index keep the build independent of the standard library.
+      std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                       [&](std::uint32_t x, std::uint32_t y) {
+                         const double px = points_[x][axis], py = points_[y][axis];
+                         return px < py || (px == py && x < y);
+                       });
+      node.axis = axis;
+      node.split = points_[order_[mid]][axis];
+      node.left = Build(begin, mid);
+      node.right = Build(mid, end);
+    }
+  }
+  nodes_[id] = node;
+  return id;
+}
+
+double KdTree::BoxDistance2(const Node& node, const Point& q) {
+  double d = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double t = q[a] < node.lo[a] ? node.lo[a] - q[a] : q[a] > node.hi[a] ? q[a] - node.hi[a] : 0;
+    d += t * t;
+  }
+  return d;
+}
+
+void KdTree::Nearest(const Point& q, std::size_t k, std::vector<Neighbor>* out) const {
+  out->clear();
+  if (nodes_.empty() || k == 0) return;
+  // The best k so far, sorted (k is small: insertion beats a heap).
+  std::vector<Neighbor>& best = *out;
+  best.reserve(k + 1);
+  double worst = std::numeric_limits<double>::infinity();
+  std::uint32_t stack[64];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& node = nodes_[stack[--top]];
+    if (BoxDistance2(node, q) > worst) continue;
+    if (node.left == 0) {
+      for (std::uint32_t t = node.begin; t < node.end; ++t) {
+        const std::uint32_t i = order_[t];
+        const Neighbor cand{Distance2(points_[i], q), i};
+        if (best.size() == k && !(cand < best.back())) continue;
+        auto it = std::upper_bound(best.begin(), best.end(), cand);
+        best.insert(it, cand);
+        if (best.size() > k) best.pop_back();
+        if (best.size() == k) worst = best.back().first;
+      }
+      continue;
+    }
+    // Visit the near child first (pushed last).
+    const bool left_first = q[node.axis] < node.split;
+    stack[top++] = left_first ? node.right : node.left;
+    stack[top++] = left_first ? node.left : node.right;
+  }
+}
+
+KdTree::Neighbor KdTree::NearestOne(const Point& q, std::uint32_t exclude) const {
+  Neighbor best{std::numeric_limits<double>::infinity(), kNone};
+  if (nodes_.empty()) return best;
+  std::uint32_t stack[64];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& node = nodes_[stack[--top]];
+    if (BoxDistance2(node, q) > best.first) continue;
+    if (node.left == 0) {
+      for (std::uint32_t t = node.begin; t < node.end; ++t) {
+        const std::uint32_t i = order_[t];
+        if (i == exclude) continue;
+        const Neighbor cand{Distance2(points_[i], q), i};
+        if (cand < best) best = cand;
+      }
+      continue;
+    }
+    const bool left_first = q[node.axis] < node.split;
+    stack[top++] = left_first ? node.right : node.left;
+    stack[top++] = left_first ? node.left : node.right;
+  }
+  return best;
+}
+
+}  // namespace ogskel

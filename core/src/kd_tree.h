@@ -1,0 +1,45 @@
+// Private: a static 3-d tree over points held by the caller, for k-nearest and
+// nearest-point queries (nanoflann-style: the tree stores indices only).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace ogskel {
+
+class KdTree {
+ public:
+  using Point = std::array<double, 3>;
+  // (squared distance, index), sorted by distance then index.
+  using Neighbor = std::pair<double, std::uint32_t>;
+
+  // The points must outlive the tree. O(n log n).
+  explicit KdTree(const std::vector<Point>& points);
+
+  // The k nearest points to q (fewer when there are fewer points), nearest
+  // first, ties by index: deterministic for any build. `out` is overwritten.
+  void Nearest(const Point& q, std::size_t k, std::vector<Neighbor>* out) const;
+
+  // The nearest point to q other than `exclude` (pass UINT32_MAX to exclude
+  // none); {infinity, UINT32_MAX} for an empty tree.
+  Neighbor NearestOne(const Point& q, std::uint32_t exclude) const;
+
+ private:
+  struct Node {
+    std::uint32_t begin, end;  // range of order_
+    std::uint32_t left = 0, right = 0;  // children (0: leaf)
+    int axis = 0;
+    double split = 0;
+    std::array<double, 3> lo, hi;  // bounding box of the range
+  };
+  std::uint32_t Build(std::uint32_t begin, std::uint32_t end);
+  static double BoxDistance2(const Node& node, const Point& q);
+
+  const std::vector<Point>& points_;
+  std::vector<std::uint32_t> order_;
+  std::vector<Node> nodes_;
+};
+
+}  // namespace ogskel

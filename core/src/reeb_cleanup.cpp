@@ -1,0 +1,437 @@
+#include "ogskel/core/reeb_cleanup.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <tuple>
+#include <numbers>
+#include <set>
+#include <cstdio>
+#include <cstdlib>
+
+#include "absl/status/status.h"
+#include "geometry.h"
+#include "kd_tree.h"
+#include "union_find.h"
+#include "sample_geometry.h"
+
+namespace ogskel {
+namespace {
+
+using geometry::Vec3;
+using namespace sample_geometry;
+constexpr std::uint32_t kNone = ReebGraph::kNone;
+
+absl::Status Cancelled() {
+  return absl::CancelledError("skeletonize cancelled while cleaning up the skeleton");
+}
+
+std::vector<std::uint32_t> Lower(const ReebGraph& r, std::uint32_t v) {
+  std::vector<std::uint32_t> out;
+  for (std::uint32_t u : r.neighbors(v)) {
+    if (r.level(u) < r.level(v)) out.push_back(u);
+  }
+  return out;
+}
+std::vector<std::uint32_t> Upper(const ReebGraph& r, std::uint32_t v) {
+  std::vector<std::uint32_t> out;
+  for (std::uint32_t u : r.neighbors(v)) {
+    if (r.level(u) > r.level(v)) out.push_back(u);
+  }
+  return out;
+}
+
+std::vector<std::uint32_t> NodeOfSample(const ReebGraph& r, std::size_t samples) {
+  std::vector<std::uint32_t> node_of(samples, kNone);
+  for (std::uint32_t v : r.Nodes()) {
+    for (std::uint32_t s : r.members(v)) node_of[s] = v;
+  }
+  return node_of;
+}
+
+// The two branches of a loop below its top: path a .. b splits at its lowest
+// node (the first of equals).
+struct Branches {
+  std::uint32_t split = kNone;
+  std::vector<std::uint32_t> a, b;  // from the split upwards, split excluded
+};
+Branches SplitPath(const ReebGraph& r, const std::vector<std::uint32_t>& path) {
+  Branches out;
+  std::size_t k = 0;
+  for (std::size_t t = 1; t < path.size(); ++t) {
+    if (r.level(path[t]) < r.level(path[k])) k = t;
+  }
+  out.split = path[k];
+  for (std::size_t t = k; t-- > 0;) out.a.push_back(path[t]);
+  for (std::size_t t = k + 1; t < path.size(); ++t) out.b.push_back(path[t]);
+  return out;
+}
+
+// ---- SplitKisses ----
+
+// One attempt; true when a chain was split.
+bool SplitOneKiss(const WorkingPoints& points, const NeighborGraph& graph, const KissOptions& o,
+                  ReebGraph& r) {
+  auto cen = [&](std::uint32_t v) { return Centroid(points, r.members(v)); };
+  for (const ReebGraph::Loop& loop : r.FindLoops()) {
+    const std::uint32_t v = loop.top;
+    const std::vector<std::uint32_t> downs = Lower(r, v);
+    if (downs.size() != 2) continue;
+    // The chain of touching pieces: from the top upwards while it neither
+    // branches nor merges.
+    std::vector<std::uint32_t> chain{v};
+    bool simple = true;
+    for (std::uint32_t x = v;;) {
+      const std::vector<std::uint32_t> ups = Upper(r, x);
+      if (x != v && Lower(r, x).size() != 1) {
+        simple = false;
+        break;
+      }
+      if (ups.size() != 1) break;
+      x = ups[0];
+      chain.push_back(x);
+      if (chain.size() > static_cast<std::size_t>(o.max_chain)) {
+        simple = false;
+        break;
+      }
+    }
+    std::vector<std::uint32_t> ups = Upper(r, chain.back());
+    if (!simple || ups.size() != 2) continue;
+    double pinch = 1;
+    for (std::uint32_t z : chain) pinch = std::min(pinch, CentroidGapRatio(points, r.members(z)));
+    if (pinch >= o.pinch_ratio) continue;
+    // Pair the tubes: each lower end continues into the upper end that lies
+    // nearer to it.
+    std::uint32_t a = downs[0], b = downs[1], c = ups[0], d = ups[1];
+    const Vec3 ca = cen(a), cb = cen(b);
+    Vec3 cc = cen(c), cd = cen(d);
+    if (geometry::Distance(ca, cc) + geometry::Distance(cb, cd) >
+        geometry::Distance(ca, cd) + geometry::Distance(cb, cc)) {
+      std::swap(c, d);
+      std::swap(cc, cd);
+    }
+    std::vector<std::array<std::vector<std::uint32_t>, 2>> halves;
+    double worst_half = 1;
+    for (std::uint32_t z : chain) {
+      std::array<std::vector<std::uint32_t>, 2> h;
+      for (std::uint32_t s : r.members(z)) {
+        const Vec3& p = points.position[s];
+        h[LineDistance(p, ca, cc) <= LineDistance(p, cb, cd) ? 0 : 1].push_back(s);
+      }
+      if (h[0].size() < 8 || h[1].size() < 8) {
+        worst_half = 0;
+        break;
+      }
+      worst_half = std::min({worst_half, CentroidGapRatio(points, h[0]), CentroidGapRatio(points, h[1])});
+      halves.push_back(std::move(h));
+    }
+    if (std::getenv("OGSKEL_DEBUG")) std::fprintf(stderr, "kiss chain %zu pinch %.2f worst half %.2f\n", chain.size(), pinch, worst_half);
+    if (worst_half < std::max(o.half_ratio, 1.1 * pinch)) continue;
+    // Other neighbours of the chain keep an edge to the halves they touch.
+    std::set<std::uint32_t> others;
+    for (std::uint32_t z : chain) others.insert(r.neighbors(z).begin(), r.neighbors(z).end());
+    for (std::uint32_t x : {a, b, c, d}) others.erase(x);
+    for (std::uint32_t z : chain) others.erase(z);
+    std::array<std::uint32_t, 2> prev{a, b};
+    std::vector<std::uint32_t> created;
+    for (std::size_t t = 0; t < chain.size(); ++t) {
+      const std::int64_t level = r.level(chain[t]);
+      r.Remove(chain[t], kNone);
+      for (int side = 0; side < 2; ++side) {
+        const std::uint32_t id = r.AddNode(std::move(halves[t][side]), level);
+        r.AddEdge(prev[side], id);
+        prev[side] = id;
+        created.push_back(id);
+      }
+    }
+    r.AddEdge(prev[0], c);
+    r.AddEdge(prev[1], d);
+    if (!others.empty()) {
+      const std::vector<std::uint32_t> node_of = NodeOfSample(r, points.size());
+      for (std::uint32_t id : created) {
+        std::set<std::uint32_t> touched;
+        for (std::uint32_t s : r.members(id)) {
+          for (std::uint32_t e = graph.offset[s]; e < graph.offset[s + 1]; ++e) {
+            const std::uint32_t u = node_of[graph.neighbor[e]];
+            if (u != kNone && others.count(u)) touched.insert(u);
+          }
+        }
+        for (std::uint32_t u : touched) r.AddEdge(id, u);
+      }
+    }
+    return true;
+  }
+  return false;
+}
+
+// ---- SimplifyLoops ----
+
+// Inward unit normals: the least-variance direction of each sample's
+// neighbourhood, turned towards the centroid of its piece.
+std::vector<Vec3> InwardNormals(const WorkingPoints& points, const NeighborGraph& g, const ReebGraph& r) {
+  std::vector<Vec3> normal(points.size(), Vec3{0, 0, 0});
+  for (std::uint32_t v : r.Nodes()) {
+    const Vec3 c = Centroid(points, r.members(v));
+    for (std::uint32_t s : r.members(v)) {
+      std::vector<std::uint32_t> hood{s};
+      for (std::uint32_t e = g.offset[s]; e < g.offset[s + 1]; ++e) hood.push_back(g.neighbor[e]);
+      if (hood.size() < 3) continue;
+      const Vec3 m = Centroid(points, hood);
+      std::array<double, 6> cov{0, 0, 0, 0, 0, 0};
+      for (std::uint32_t h : hood) {
+        const Vec3 d = geometry::Sub(points.position[h], m);
+        cov[0] += d[0] * d[0];
+        cov[1] += d[0] * d[1];
+        cov[2] += d[0] * d[2];
+        cov[3] += d[1] * d[1];
+        cov[4] += d[1] * d[2];
+        cov[5] += d[2] * d[2];
+      }
+      Vec3 n = geometry::SymmetricEigen(cov).vectors[0];
+      if (geometry::Dot(n, geometry::Sub(c, points.position[s])) < 0) n = geometry::Scale(n, -1);
+      normal[s] = n;
+    }
+  }
+  return normal;
+}
+
+// Generalized winding number of the sampled surface at q: each sample is a
+// disc of area pi s^2 / k (k = the spacing's neighbour count) with outward
+// normal -inward.
+double Winding(const WorkingPoints& points, const NeighborGraph& g, const std::vector<Vec3>& inward,
+               double area_scale, const Vec3& q) {
+  double w = 0;
+  const double floor = 0.5 * g.median_spacing;
+  for (std::uint32_t s = 0; s < points.size(); ++s) {
+    if (g.stray[s] || (inward[s][0] == 0 && inward[s][1] == 0 && inward[s][2] == 0)) continue;
+    const Vec3 d = geometry::Sub(points.position[s], q);
+    const double dist = std::max(geometry::Norm(d), floor);
+    const double area = area_scale * g.spacing[s] * g.spacing[s];
+    w -= area * geometry::Dot(d, inward[s]) / (4 * std::numbers::pi * dist * dist * dist);
+  }
+  return w;
+}
+
+}  // namespace
+
+absl::Status SplitKisses(const WorkingPoints& points, const NeighborGraph& graph,
+                         const KissOptions& options, ReebGraph* reeb, RunControl* control) {
+  if (!options.enabled) return absl::OkStatus();
+  // Each split removes one loop, so the number of loops bounds the work.
+  for (std::size_t round = reeb->FindLoops().size(); round > 0; --round) {
+    if (control && control->cancelled()) return Cancelled();
+    if (!SplitOneKiss(points, graph, options, *reeb)) break;
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& graph,
+                           const LoopOptions& options, ReebGraph* reeb, RunControl* control) {
+  ReebGraph& r = *reeb;
+  if (r.FindLoops().empty()) return absl::OkStatus();
+  const std::vector<Vec3> inward = InwardNormals(points, graph, r);
+  const double area_scale = std::numbers::pi / 8;  // pi s^2 / k with k = 8
+  // How closed the scan is: the median winding number at piece centroids
+  // (inside the shape) is about 1 for a closed scan and 0.5 for a one-sided
+  // one; "inside" is judged relative to it.
+  double closed = 1;
+  {
+    const std::vector<std::uint32_t> nodes = r.Nodes();
+    std::vector<double> w;
+    const std::size_t step = std::max<std::size_t>(1, nodes.size() / 64);
+    for (std::size_t t = 0; t < nodes.size(); t += step) {
+      w.push_back(Winding(points, graph, inward, area_scale, Centroid(points, r.members(nodes[t]))));
+    }
+    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+    closed = std::clamp(w[w.size() / 2], 0.25, 1.0);
+  }
+  // Loops judged real, by their path and the sizes of its nodes (a merge
+  // elsewhere leaves them as they were; one that touches them changes a size).
+  std::set<std::vector<std::uint64_t>> kept;
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (const ReebGraph::Loop& loop : r.FindLoops()) {
+      if (control && control->cancelled()) return Cancelled();
+      const std::vector<std::uint32_t> path = r.LoopPath(loop);
+      if (path.empty()) continue;
+      std::vector<std::uint64_t> key{loop.top, r.members(loop.top).size()};
+      for (std::uint32_t x : path) key.insert(key.end(), {x, r.members(x).size()});
+      if (kept.count(key)) continue;
+      const Branches br = SplitPath(r, path);
+      std::vector<std::pair<std::uint32_t, std::uint32_t>> pairs;  // same level, one per branch
+      for (std::uint32_t x : br.a) {
+        for (std::uint32_t y : br.b) {
+          if (r.level(x) == r.level(y)) pairs.push_back({x, y});
+        }
+      }
+      // The widest gap between the branches at one level.
+      double width = 0;
+      std::pair<std::uint32_t, std::uint32_t> widest{kNone, kNone};
+      for (const auto& [x, y] : pairs) {
+        const double d = MinDistance(points, r.members(x), r.members(y));
+        if (d > width) {
+          width = d;
+          widest = {x, y};
+        }
+      }
+      // Gaps are judged against the local spacing: sampling is sparser near a
+      // scan's boundary (a one-sided view's silhouette), and so are its gaps.
+      double local = graph.median_spacing;
+      if (widest.first != kNone) {
+        std::vector<double> sp;
+        for (std::uint32_t x : {widest.first, widest.second}) {
+          for (std::uint32_t smp : r.members(x)) sp.push_back(graph.spacing[smp]);
+        }
+        std::nth_element(sp.begin(), sp.begin() + sp.size() / 2, sp.end());
+        local = std::max(local, sp[sp.size() / 2]);
+      }
+      bool spurious = width < options.min_width * local;
+      if (!spurious && widest.first != kNone) {
+        const Vec3 c0 = Centroid(points, r.members(widest.first));
+        const Vec3 c1 = Centroid(points, r.members(widest.second));
+        double inside = 1e300;
+        for (int t = 0; t <= 6; ++t) {
+          const double f = 0.2 + 0.1 * t;
+          inside = std::min(inside, Winding(points, graph, inward, area_scale,
+                                            geometry::Add(c0, geometry::Scale(geometry::Sub(c1, c0), f))));
+        }
+        spurious = inside > options.inside_winding * closed;
+      }
+      if (spurious && widest.first != kNone) {
+        std::vector<std::uint32_t> both = r.members(widest.first);
+        both.insert(both.end(), r.members(widest.second).begin(), r.members(widest.second).end());
+        if (CircleResidual(points, both) >= options.coherence_residual) spurious = false;
+      }
+      if (std::getenv("OGSKEL_DEBUG")) {
+        const Vec3 c = Centroid(points, r.members(loop.top));
+        std::fprintf(stderr, "loop top %u at %.3f %.3f %.3f pairs %zu width %.2f spurious %d path %zu\n", loop.top, c[0], c[1], c[2], pairs.size(), width / graph.median_spacing, int(spurious), path.size());
+      }
+      if (!spurious) {
+        kept.insert(std::move(key));
+        continue;
+      }
+      if (pairs.empty()) {
+        for (std::uint32_t x : path) {
+          if (x != br.split) r.Merge(loop.top, x);
+        }
+      } else {
+        for (const auto& [x, y] : pairs) {
+          if (r.alive(x) && r.alive(y)) r.Merge(std::min(x, y), std::max(x, y));
+        }
+      }
+      changed = true;
+      break;
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status BridgeGaps(const WorkingPoints& points, const NeighborGraph& graph,
+                        const BridgeOptions& options, ReebGraph* reeb, RunControl* control) {
+  if (options.max_gap <= 0) return absl::OkStatus();
+  ReebGraph& r = *reeb;
+  const std::vector<std::uint32_t> nodes = r.Nodes();
+  UnionFind comp(r.capacity());
+  for (std::uint32_t v : nodes) {
+    for (std::uint32_t u : r.neighbors(v)) comp.Union(v, u);
+  }
+  // Samples of each component, and the closest pair between every two
+  // components (each component's samples queried against a tree of the rest).
+  std::map<std::uint32_t, std::vector<std::uint32_t>> samples;  // component root -> samples
+  std::vector<std::uint32_t> node_of(points.size(), kNone);
+  for (std::uint32_t v : nodes) {
+    for (std::uint32_t s : r.members(v)) {
+      samples[comp.Find(v)].push_back(s);
+      node_of[s] = v;
+    }
+  }
+  if (samples.size() < 2) return absl::OkStatus();
+  struct Bridge {
+    double gap;
+    std::uint32_t a, b;  // samples
+    bool operator<(const Bridge& o) const { return std::tie(gap, a, b) < std::tie(o.gap, o.a, o.b); }
+  };
+  std::vector<Bridge> bridges;
+  for (const auto& [root, mine] : samples) {
+    if (control && control->cancelled()) return Cancelled();
+    std::vector<KdTree::Point> others;
+    std::vector<std::uint32_t> other_id;
+    for (const auto& [root2, theirs] : samples) {
+      if (root2 == root) continue;
+      for (std::uint32_t s : theirs) {
+        others.push_back(points.position[s]);
+        other_id.push_back(s);
+      }
+    }
+    KdTree tree(others);
+    Bridge best{std::numeric_limits<double>::infinity(), kNone, kNone};
+    for (std::uint32_t s : mine) {
+      const auto [d2, t] = tree.NearestOne(points.position[s], kNone);
+      const Bridge cand{std::sqrt(d2), std::min(s, other_id[t]), std::max(s, other_id[t])};
+      if (cand < best) best = cand;
+    }
+    if (best.a != kNone) bridges.push_back(best);
+  }
+  std::sort(bridges.begin(), bridges.end());
+  UnionFind joined(r.capacity());
+  for (const auto& [root, unused] : samples) joined.Union(root, root);
+  for (const Bridge& b : bridges) {
+    if (b.gap > options.max_gap * graph.median_spacing) break;
+    const std::uint32_t va = node_of[b.a], vb = node_of[b.b];
+    if (joined.Union(comp.Find(va), comp.Find(vb))) r.AddEdge(va, vb);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status PruneSpurs(const WorkingPoints& points, const SpurOptions& options, ReebGraph* reeb,
+                        RunControl* control) {
+  ReebGraph& r = *reeb;
+  for (;;) {
+    if (control && control->cancelled()) return Cancelled();
+    struct Spur {
+      double length;
+      std::uint32_t tip;
+      std::vector<std::uint32_t> chain;  // tip .. junction
+    };
+    std::vector<Spur> spurs;
+    for (std::uint32_t t : r.Nodes()) {
+      if (r.neighbors(t).size() != 1) continue;
+      std::vector<std::uint32_t> chain{t};
+      for (std::uint32_t prev = kNone, x = t;;) {
+        if (x != t && r.neighbors(x).size() != 2) break;
+        std::uint32_t next = kNone;
+        for (std::uint32_t u : r.neighbors(x)) {
+          if (u != prev) next = u;
+        }
+        if (next == kNone) break;
+        prev = x;
+        x = next;
+        chain.push_back(x);
+      }
+      const std::uint32_t j = chain.back();
+      if (r.neighbors(j).size() < 3) continue;  // a path, not a branch
+      const double length = double(std::llabs(r.level(t) - r.level(j))) * r.slab;
+      const double reach = geometry::Distance(Centroid(points, r.members(t)), Centroid(points, r.members(j)));
+      if (length < options.min_slabs * r.slab || reach < options.min_reach * Spread(points, r.members(j))) {
+        spurs.push_back({length, t, std::move(chain)});
+      }
+    }
+    if (spurs.empty()) return absl::OkStatus();
+    std::sort(spurs.begin(), spurs.end(),
+              [](const Spur& x, const Spur& y) { return std::tie(x.length, x.tip) < std::tie(y.length, y.tip); });
+    std::set<std::uint32_t> used;
+    bool pruned = false;
+    for (const Spur& s : spurs) {
+      const std::uint32_t j = s.chain.back();
+      if (used.count(j) || r.neighbors(j).size() < 3) continue;
+      used.insert(j);
+      if (std::getenv("OGSKEL_DEBUG")) std::fprintf(stderr, "spur tip %u len %.3f chain %zu\n", s.tip, s.length / r.slab, s.chain.size());
+      for (std::size_t k = 0; k + 1 < s.chain.size(); ++k) r.Remove(s.chain[k], j);
+      pruned = true;
+    }
+    if (!pruned) return absl::OkStatus();
+  }
+}
+
+}  // namespace ogskel
