@@ -9,6 +9,7 @@ add_library(ogskel_core
   src/reduction.cpp
   src/working_points.cpp
   src/kd_tree.cpp
+  src/point_grid.cpp
   src/neighbor_graph.cpp
   src/reeb_graph.cpp
   src/sample_geometry.cpp

@@ -20,6 +20,8 @@ KdTree::KdTree(const std::vector<Point>& points) : points_(points), order_(point
   for (std::uint32_t i = 0; i < order_.size(); ++i) order_[i] = i;
   nodes_.reserve(2 * (points.size() / kLeafSize + 1));
   if (!points.empty()) Build(0, static_cast<std::uint32_t>(points.size()));
+  ordered_.resize(points.size());
+  for (std::size_t t = 0; t < points.size(); ++t) ordered_[t] = points[order_[t]];
 }
 
 std::uint32_t KdTree::Build(std::uint32_t begin, std::uint32_t end) {
@@ -83,8 +85,9 @@ void KdTree::Nearest(const Point& q, std::size_t k, std::vector<Neighbor>* out) 
     if (BoxDistance2(node, q) > worst) continue;
     if (node.left == 0) {
       for (std::uint32_t t = node.begin; t < node.end; ++t) {
-        const std::uint32_t i = order_[t];
-        const Neighbor cand{Distance2(points_[i], q), i};
+        const double d2 = Distance2(ordered_[t], q);
+        if (d2 > worst) continue;
+        const Neighbor cand{d2, order_[t]};
         if (best.size() == k && !(cand < best.back())) continue;
         auto it = std::upper_bound(best.begin(), best.end(), cand);
         best.insert(it, cand);
@@ -113,7 +116,7 @@ KdTree::Neighbor KdTree::NearestOne(const Point& q, std::uint32_t exclude) const
       for (std::uint32_t t = node.begin; t < node.end; ++t) {
         const std::uint32_t i = order_[t];
         if (i == exclude) continue;
-        const Neighbor cand{Distance2(points_[i], q), i};
+        const Neighbor cand{Distance2(ordered_[t], q), i};
         if (cand < best) best = cand;
       }
       continue;

@@ -39,6 +39,7 @@ class KdTree {
 
   const std::vector<Point>& points_;
   std::vector<std::uint32_t> order_;
+  std::vector<Point> ordered_;  // points_[order_[t]], for sequential leaf scans
   std::vector<Node> nodes_;
 };
 

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "absl/status/status.h"
 #include "kd_tree.h"
+#include "point_grid.h"
 
 namespace ogskel {
 namespace {
@@ -20,6 +22,33 @@ double Median(std::vector<double> v) {
   return v[m];
 }
 
+// A grid cell about the distance to the c-th neighbour, from a k-d tree over
+// every 16th sample: on a surface the distance to the c-th of those is about
+// sqrt(16) = 4 times the full cloud's; 1.6 times that keeps almost every query
+// within its 27 cells. Only speed depends on it.
+double GridCell(const WorkingPoints& points, std::size_t c) {
+  const std::size_t n = points.size();
+  std::vector<KdTree::Point> sub;
+  for (std::size_t i = 0; i < n; i += 16) sub.push_back(points.position[i]);
+  if (sub.size() < 2) {
+    double extent = 0;
+    for (const auto& p : points.position) {
+      for (int a = 0; a < 3; ++a) extent = std::max(extent, std::abs(p[a] - points.position[0][a]));
+    }
+    return extent > 0 ? extent : 1;
+  }
+  KdTree tree(sub);
+  std::vector<KdTree::Neighbor> found;
+  std::vector<double> d;
+  const std::size_t step = std::max<std::size_t>(1, sub.size() / 512);
+  for (std::size_t t = 0; t < sub.size(); t += step) {
+    tree.Nearest(sub[t], std::min(c, sub.size()), &found);
+    d.push_back(1.6 * std::sqrt(found.back().first) / 4);
+  }
+  const double cell = Median(d);
+  return cell > 0 ? cell : 1;
+}
+
 }  // namespace
 
 absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
@@ -32,43 +61,52 @@ absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
   const std::size_t k = static_cast<std::size_t>(options.spacing_neighbors);
   std::vector<KdTree::Neighbor> found;
 
-  // One k-d tree pass: the nearest `candidates` samples of each sample give its
-  // spacing among all samples (for the stray test) and its candidate
-  // neighbours.
-  KdTree tree(points.position);
-  const std::size_t c = std::min<std::size_t>(static_cast<std::size_t>(options.candidates) + 1, n);
-  std::vector<std::uint32_t> cand_offset(n + 1, 0);
-  std::vector<std::pair<float, std::uint32_t>> cand;  // (distance, sample)
-  cand.reserve(n * (c - 1));
+  // Spacing: the distance to the k-th nearest sample. A uniform grid answers
+  // almost every query; the few isolated samples (strays) go to a k-d tree.
+  const PointGrid grid(points.position, GridCell(points, k + 1));
+  std::unique_ptr<KdTree> tree;  // built on first need
+  auto nearest = [&](std::uint32_t i, std::size_t count) {  // itself first
+    count = std::min(count, n);
+    if (!grid.Nearest(points.position[i], count, 2, &found)) {
+      if (!tree) tree = std::make_unique<KdTree>(points.position);
+      tree->Nearest(points.position[i], count, &found);
+    }
+  };
   std::vector<double> all_spacing(n, 0);
   for (std::uint32_t i = 0; i < n; ++i) {
     if ((i % 4096) == 0 && control && control->cancelled()) return Cancelled();
-    tree.Nearest(points.position[i], c, &found);  // itself first
-    all_spacing[i] = std::sqrt(found[std::min(k, found.size() - 1)].first);
-    for (const auto& [d2, j] : found) {
-      if (j != i) cand.push_back({static_cast<float>(std::sqrt(d2)), j});
-    }
-    cand_offset[i + 1] = static_cast<std::uint32_t>(cand.size());
+    nearest(i, k + 1);
+    all_spacing[i] = std::sqrt(found.back().first);
+    g.spacing[i] = all_spacing[i];
   }
   if (options.stray_factor > 0 && n > k + 1) {
     const double median = Median(all_spacing);
     for (std::uint32_t i = 0; i < n; ++i) g.stray[i] = all_spacing[i] > options.stray_factor * median;
   }
   std::vector<std::uint32_t> kept;  // kept sample ids, ascending
+  bool any_stray = false;
   for (std::uint32_t i = 0; i < n; ++i) {
     if (!g.stray[i]) kept.push_back(i);
+    any_stray |= g.stray[i] != 0;
   }
   if (kept.empty()) return absl::InvalidArgumentError("every point was dropped as a stray point");
-  // Spacing among the kept samples: the k-th kept candidate.
-  for (std::uint32_t i : kept) {
-    std::size_t seen = 0;
-    double last = 0;
-    for (std::uint32_t e = cand_offset[i]; e < cand_offset[i + 1] && seen < k; ++e) {
-      if (g.stray[cand[e].second]) continue;
-      last = cand[e].first;
-      ++seen;
+  // Spacing among the kept samples: where strays were among the k nearest, the
+  // k-th kept one (a wider query).
+  if (any_stray) {
+    for (std::uint32_t i : kept) {
+      for (std::size_t want = 2 * (k + 1);; want *= 2) {
+        nearest(i, want);
+        std::size_t seen = 0;
+        for (const auto& [d2, j] : found) {
+          if (j == i || g.stray[j]) continue;
+          if (++seen == k) {
+            g.spacing[i] = std::sqrt(d2);
+            break;
+          }
+        }
+        if (seen == k || found.size() == n) break;
+      }
     }
-    g.spacing[i] = last;
   }
   std::vector<double> kept_spacing;
   for (std::uint32_t i : kept) kept_spacing.push_back(g.spacing[i]);
@@ -79,54 +117,45 @@ absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
     for (std::uint32_t i : kept) g.spacing[i] = std::max(g.spacing[i], 1e-300);
   }
 
-  // Edges: d <= radius * max(s_i, s_j), from either side's candidates.
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
+  // Edges: d <= radius * max(s_i, s_j). A search of radius radius * s_i from
+  // each kept sample finds every pair (from the side with the larger spacing).
+  std::vector<std::uint32_t> degree(n, 0);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> half;  // (row, neighbour)
+  std::vector<PointGrid::Neighbor> near;
   for (std::uint32_t i : kept) {
-    for (std::uint32_t e = cand_offset[i]; e < cand_offset[i + 1]; ++e) {
-      const auto [d, j] = cand[e];
-      if (g.stray[j]) continue;
-      if (d <= options.edge_radius * std::max(g.spacing[i], g.spacing[j])) {
-        edges.push_back({std::min(i, j), std::max(i, j)});
-      }
+    if ((i % 4096) == 0 && control && control->cancelled()) return Cancelled();
+    near.clear();
+    grid.WithinRadius(points.position[i], options.edge_radius * g.spacing[i], &near);
+    for (const auto& [d2, j] : near) {
+      if (j == i || g.stray[j]) continue;
+      half.push_back({i, j});
+      half.push_back({j, i});
+      ++degree[i];
+      ++degree[j];
     }
   }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+  std::vector<std::uint32_t> start(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + degree[i];
+  std::vector<std::uint32_t> rows(start[n]);
+  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+  for (const auto& [i, j] : half) rows[fill[i]++] = j;
   g.offset.assign(n + 1, 0);
-  for (const auto& [a, b] : edges) {
-    ++g.offset[a + 1];
-    ++g.offset[b + 1];
+  for (std::size_t i = 0; i < n; ++i) {
+    auto b = rows.begin() + start[i], e = rows.begin() + start[i + 1];
+    std::sort(b, e);
+    g.offset[i + 1] = static_cast<std::uint32_t>(std::unique(b, e) - b);
   }
   for (std::size_t i = 0; i < n; ++i) g.offset[i + 1] += g.offset[i];
   g.neighbor.resize(g.offset[n]);
   g.length.resize(g.offset[n]);
-  std::vector<std::uint32_t> fill(g.offset.begin(), g.offset.end() - 1);
-  auto dist = [&](std::uint32_t a, std::uint32_t b) {
-    const auto& p = points.position[a];
-    const auto& q = points.position[b];
-    return static_cast<float>(std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
-                                        (p[2] - q[2]) * (p[2] - q[2])));
-  };
-  for (const auto& [a, b] : edges) {
-    const float len = dist(a, b);
-    g.neighbor[fill[a]] = b;
-    g.length[fill[a]++] = len;
-  }
-  for (const auto& [a, b] : edges) {
-    const float len = dist(a, b);
-    g.neighbor[fill[b]] = a;
-    g.length[fill[b]++] = len;
-  }
-  // Each list holds its (i < j) entries before its (j < i) ones: sort by neighbour.
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint32_t lo = g.offset[i], hi = g.offset[i + 1];
-    std::vector<std::pair<std::uint32_t, float>> row;
-    row.reserve(hi - lo);
-    for (std::uint32_t e = lo; e < hi; ++e) row.push_back({g.neighbor[e], g.length[e]});
-    std::sort(row.begin(), row.end());
-    for (std::uint32_t e = lo; e < hi; ++e) {
-      g.neighbor[e] = row[e - lo].first;
-      g.length[e] = row[e - lo].second;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const auto& p = points.position[i];
+    for (std::uint32_t t = 0; t < g.offset[i + 1] - g.offset[i]; ++t) {
+      const std::uint32_t j = rows[start[i] + t];
+      const auto& q = points.position[j];
+      g.neighbor[g.offset[i] + t] = j;
+      g.length[g.offset[i] + t] = static_cast<float>(
+          std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2])));
     }
   }
   return g;

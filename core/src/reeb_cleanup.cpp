@@ -7,8 +7,6 @@
 #include <tuple>
 #include <numbers>
 #include <set>
-#include <cstdio>
-#include <cstdlib>
 
 #include "absl/status/status.h"
 #include "geometry.h"
@@ -126,7 +124,6 @@ bool SplitOneKiss(const WorkingPoints& points, const NeighborGraph& graph, const
       worst_half = std::min({worst_half, CentroidGapRatio(points, h[0]), CentroidGapRatio(points, h[1])});
       halves.push_back(std::move(h));
     }
-    if (std::getenv("OGSKEL_DEBUG")) std::fprintf(stderr, "kiss chain %zu pinch %.2f worst half %.2f\n", chain.size(), pinch, worst_half);
     if (worst_half < std::max(o.half_ratio, 1.1 * pinch)) continue;
     // Other neighbours of the chain keep an edge to the halves they touch.
     std::set<std::uint32_t> others;
@@ -196,22 +193,71 @@ std::vector<Vec3> InwardNormals(const WorkingPoints& points, const NeighborGraph
   return normal;
 }
 
-// Generalized winding number of the sampled surface at q: each sample is a
-// disc of area pi s^2 / k (k = the spacing's neighbour count) with outward
-// normal -inward.
-double Winding(const WorkingPoints& points, const NeighborGraph& g, const std::vector<Vec3>& inward,
-               double area_scale, const Vec3& q) {
-  double w = 0;
-  const double floor = 0.5 * g.median_spacing;
-  for (std::uint32_t s = 0; s < points.size(); ++s) {
-    if (g.stray[s] || (inward[s][0] == 0 && inward[s][1] == 0 && inward[s][2] == 0)) continue;
-    const Vec3 d = geometry::Sub(points.position[s], q);
-    const double dist = std::max(geometry::Norm(d), floor);
-    const double area = area_scale * g.spacing[s] * g.spacing[s];
-    w -= area * geometry::Dot(d, inward[s]) / (4 * std::numbers::pi * dist * dist * dist);
+// Generalized winding number of the sampled surface (Jacobson et al. 2013;
+// Barill et al. 2018 for the far-field sum): each sample is a disc of area
+// pi s^2 / k (k = 8, the spacing's neighbour count) with outward normal
+// -inward. Samples are grouped in cells of 8 median spacings; a group far
+// from the query counts as one dipole at its centroid, so a query costs about
+// S / 64 + a few near groups instead of S.
+class WindingNumber {
+ public:
+  WindingNumber(const WorkingPoints& points, const NeighborGraph& g, const std::vector<Vec3>& inward)
+      : points_(points), inward_(inward), floor_(0.5 * g.median_spacing) {
+    const double cell = 8 * g.median_spacing;
+    std::map<std::array<std::int64_t, 3>, std::uint32_t> group_of_cell;
+    for (std::uint32_t s = 0; s < points.size(); ++s) {
+      if (g.stray[s] || geometry::Dot(inward[s], inward[s]) == 0) continue;
+      const Vec3& p = points.position[s];
+      const std::array<std::int64_t, 3> key{std::int64_t(std::floor(p[0] / cell)),
+                                           std::int64_t(std::floor(p[1] / cell)),
+                                           std::int64_t(std::floor(p[2] / cell))};
+      auto [it, fresh] = group_of_cell.try_emplace(key, static_cast<std::uint32_t>(groups_.size()));
+      if (fresh) groups_.emplace_back();
+      Group& gr = groups_[it->second];
+      const double area = kAreaScale * g.spacing[s] * g.spacing[s];
+      gr.members.push_back({s, area});
+      gr.area += area;
+      gr.centroid = geometry::Add(gr.centroid, geometry::Scale(p, area));
+      gr.dipole = geometry::Add(gr.dipole, geometry::Scale(inward[s], -area));
+    }
+    for (Group& gr : groups_) {
+      gr.centroid = geometry::Scale(gr.centroid, 1 / gr.area);
+      for (const auto& [s, area] : gr.members) {
+        gr.radius = std::max(gr.radius, geometry::Distance(points.position[s], gr.centroid));
+      }
+    }
   }
-  return w;
-}
+
+  double At(const Vec3& q) const {
+    double w = 0;
+    for (const Group& gr : groups_) {
+      const Vec3 d = geometry::Sub(gr.centroid, q);
+      const double dist = geometry::Norm(d);
+      if (dist > 3 * gr.radius) {
+        w += geometry::Dot(d, gr.dipole) / (4 * std::numbers::pi * dist * dist * dist);
+        continue;
+      }
+      for (const auto& [s, area] : gr.members) {
+        const Vec3 e = geometry::Sub(points_.position[s], q);
+        const double r = std::max(geometry::Norm(e), floor_);
+        w -= area * geometry::Dot(e, inward_[s]) / (4 * std::numbers::pi * r * r * r);
+      }
+    }
+    return w;
+  }
+
+ private:
+  static constexpr double kAreaScale = std::numbers::pi / 8;
+  struct Group {
+    std::vector<std::pair<std::uint32_t, double>> members;  // (sample, area)
+    double area = 0, radius = 0;
+    Vec3 centroid{0, 0, 0}, dipole{0, 0, 0};  // dipole: sum of area * outward normal
+  };
+  const WorkingPoints& points_;
+  const std::vector<Vec3>& inward_;
+  double floor_;
+  std::vector<Group> groups_;
+};
 
 }  // namespace
 
@@ -231,7 +277,7 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
   ReebGraph& r = *reeb;
   if (r.FindLoops().empty()) return absl::OkStatus();
   const std::vector<Vec3> inward = InwardNormals(points, graph, r);
-  const double area_scale = std::numbers::pi / 8;  // pi s^2 / k with k = 8
+  const WindingNumber winding(points, graph, inward);
   // How closed the scan is: the median winding number at piece centroids
   // (inside the shape) is about 1 for a closed scan and 0.5 for a one-sided
   // one; "inside" is judged relative to it.
@@ -241,7 +287,7 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
     std::vector<double> w;
     const std::size_t step = std::max<std::size_t>(1, nodes.size() / 64);
     for (std::size_t t = 0; t < nodes.size(); t += step) {
-      w.push_back(Winding(points, graph, inward, area_scale, Centroid(points, r.members(nodes[t]))));
+      w.push_back(winding.At(Centroid(points, r.members(nodes[t]))));
     }
     std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
     closed = std::clamp(w[w.size() / 2], 0.25, 1.0);
@@ -293,8 +339,7 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
         double inside = 1e300;
         for (int t = 0; t <= 6; ++t) {
           const double f = 0.2 + 0.1 * t;
-          inside = std::min(inside, Winding(points, graph, inward, area_scale,
-                                            geometry::Add(c0, geometry::Scale(geometry::Sub(c1, c0), f))));
+          inside = std::min(inside, winding.At(geometry::Add(c0, geometry::Scale(geometry::Sub(c1, c0), f))));
         }
         spurious = inside > options.inside_winding * closed;
       }
@@ -302,10 +347,6 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
         std::vector<std::uint32_t> both = r.members(widest.first);
         both.insert(both.end(), r.members(widest.second).begin(), r.members(widest.second).end());
         if (CircleResidual(points, both) >= options.coherence_residual) spurious = false;
-      }
-      if (std::getenv("OGSKEL_DEBUG")) {
-        const Vec3 c = Centroid(points, r.members(loop.top));
-        std::fprintf(stderr, "loop top %u at %.3f %.3f %.3f pairs %zu width %.2f spurious %d path %zu\n", loop.top, c[0], c[1], c[2], pairs.size(), width / graph.median_spacing, int(spurious), path.size());
       }
       if (!spurious) {
         kept.insert(std::move(key));
@@ -426,7 +467,6 @@ absl::Status PruneSpurs(const WorkingPoints& points, const SpurOptions& options,
       const std::uint32_t j = s.chain.back();
       if (used.count(j) || r.neighbors(j).size() < 3) continue;
       used.insert(j);
-      if (std::getenv("OGSKEL_DEBUG")) std::fprintf(stderr, "spur tip %u len %.3f chain %zu\n", s.tip, s.length / r.slab, s.chain.size());
       for (std::size_t k = 0; k + 1 < s.chain.size(); ++k) r.Remove(s.chain[k], j);
       pruned = true;
     }

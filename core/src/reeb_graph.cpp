@@ -185,13 +185,28 @@ absl::StatusOr<ReebGraph> BuildReebGraph(const WorkingPoints& points, const Neig
   for (std::uint32_t i = 0; i < n; ++i) {
     if (kept[i] && comp.Find(i) == i) far[i] = i;
   }
+  // The two searches for extremities count hops (breadth-first, no heap): on
+  // an evenly sampled surface they pick the same ends as lengths would.
   std::vector<double> dist(n, kInf);
-  for (int sweep = 0; sweep < 3; ++sweep) {
+  std::vector<std::uint32_t> queue;
+  for (int sweep = 0; sweep < 2; ++sweep) {
     std::fill(dist.begin(), dist.end(), kInf);
-    for (std::uint32_t i = 0; i < n; ++i) {
-      if (kept[i] && comp.Find(i) == i && !Dijkstra(g, far[i], dist, control)) return Cancelled();
+    for (std::uint32_t root = 0; root < n; ++root) {
+      if (!kept[root] || comp.Find(root) != root) continue;
+      queue.assign(1, far[root]);
+      dist[far[root]] = 0;
+      for (std::size_t head = 0; head < queue.size(); ++head) {
+        const std::uint32_t v = queue[head];
+        for (std::uint32_t e = g.offset[v]; e < g.offset[v + 1]; ++e) {
+          const std::uint32_t u = g.neighbor[e];
+          if (dist[u] == kInf) {
+            dist[u] = dist[v] + 1;
+            queue.push_back(u);
+          }
+        }
+      }
     }
-    if (sweep == 2) break;
+    if (control && control->cancelled()) return Cancelled();
     std::vector<std::uint32_t> next(n, ReebGraph::kNone);
     for (std::uint32_t i = 0; i < n; ++i) {
       if (!kept[i]) continue;
@@ -201,6 +216,10 @@ absl::StatusOr<ReebGraph> BuildReebGraph(const WorkingPoints& points, const Neig
     for (std::uint32_t i = 0; i < n; ++i) {
       if (kept[i] && comp.Find(i) == i) far[i] = next[i];
     }
+  }
+  std::fill(dist.begin(), dist.end(), kInf);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (kept[i] && comp.Find(i) == i && !Dijkstra(g, far[i], dist, control)) return Cancelled();
   }
   bool any = false;
   for (char k : kept) any |= k != 0;

@@ -126,7 +126,6 @@ absl::Status ValidateOptions(const SkeletonizeOptions& o) {
       Range("sampling.max_working_points", o.sampling.max_working_points, 64, 1 << 24),
       Range("neighbors.spacing_neighbors", o.neighbors.spacing_neighbors, 2, 32),
       Range("neighbors.edge_radius", o.neighbors.edge_radius, 0.5, 4),
-      Range("neighbors.candidates", o.neighbors.candidates, o.neighbors.spacing_neighbors, 64),
       o.neighbors.stray_factor == 0 ? absl::OkStatus()
                                     : Range("neighbors.stray_factor", o.neighbors.stray_factor, 1.5, 100),
       Range("reeb.slab_width", o.reeb.slab_width, 1, 100),

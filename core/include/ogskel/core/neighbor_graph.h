@@ -25,12 +25,9 @@ struct NeighborGraphOptions {
   // staying local. Valid: 2 .. 32.
   int spacing_neighbors = 8;
   // Samples i, j are neighbours when |p_i - p_j| <= edge_radius * max(s_i, s_j).
-  // 1.2 joins about ten neighbours per sample on a surface, keeps gaps wider
-  // than about two spacings open, and needs no more than the nearest
-  // `candidates` samples. Valid: 0.5 .. 4.
+  // 1.2 joins about ten neighbours per sample on a surface and keeps gaps
+  // wider than about two spacings open. Valid: 0.5 .. 4.
   double edge_radius = 1.2;
-  // Nearest samples examined per sample. Valid: spacing_neighbors .. 64.
-  int candidates = 20;
   // Stray points (in the air, or a scanner's mixed pixels): samples whose
   // spacing exceeds stray_factor times the median spacing are dropped. 0
   // disables. Valid: 0, or 1.5 .. 100.
@@ -51,8 +48,9 @@ struct NeighborGraph {
   std::uint32_t degree(std::uint32_t i) const { return offset[i + 1] - offset[i]; }
 };
 
-// BuildNeighborGraph: two k-d tree passes (strays are found on all samples,
-// spacings and edges on the rest). O(S log S) for S samples. Errors:
+// BuildNeighborGraph: a uniform grid (a k-d tree for isolated samples) gives
+// each sample's k nearest, strays are found on all samples, spacings and
+// edges among the rest. About O(S) for S samples on a surface. Errors:
 // InvalidArgument when no sample is left, Cancelled.
 absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
                                                  const NeighborGraphOptions& options,
