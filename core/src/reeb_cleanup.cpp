@@ -272,6 +272,17 @@ absl::Status SplitKisses(const WorkingPoints& points, const NeighborGraph& graph
   return absl::OkStatus();
 }
 
+
+// The merged branches of a spurious loop must have their centroid at least
+// this far (CentroidGapRatio) from their samples: 1 for a ring, 0.4 for a
+// half ring, near 0 for two tubes side by side.
+constexpr double kCoherentGap = 0.3;
+// A scan is one-sided when the winding number inside it is at most about
+// 0.75 (closed: 1, one view: 0.5).
+constexpr double kOneSided = 0.75;
+// There, a tunnel must be this many times wider than its branches' radius.
+constexpr double kOneSidedWidth = 2.0;
+
 absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& graph,
                            const LoopOptions& options, ReebGraph* reeb, RunControl* control) {
   ReebGraph& r = *reeb;
@@ -295,6 +306,7 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
   // Loops judged real, by their path and the sizes of its nodes (a merge
   // elsewhere leaves them as they were; one that touches them changes a size).
   std::set<std::vector<std::uint64_t>> kept;
+  std::vector<std::uint32_t> node_of;  // sample -> node, rebuilt after merges
   for (bool changed = true; changed;) {
     changed = false;
     for (const ReebGraph::Loop& loop : r.FindLoops()) {
@@ -333,6 +345,13 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
         local = std::max(local, sp[sp.size() / 2]);
       }
       bool spurious = width < options.min_width * local;
+      // In a one-sided scan every part of the surface has holes where it faces
+      // away, and the winding number cannot tell them from tunnels (both are
+      // open on the far side): there a loop must be wider than its branches.
+      if (!spurious && closed < kOneSided && widest.first != kNone) {
+        const double radius = std::max(Spread(points, r.members(widest.first)), Spread(points, r.members(widest.second)));
+        spurious = width < kOneSidedWidth * radius;
+      }
       if (!spurious && widest.first != kNone) {
         const Vec3 c0 = Centroid(points, r.members(widest.first));
         const Vec3 c1 = Centroid(points, r.members(widest.second));
@@ -343,15 +362,46 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
         }
         spurious = inside > options.inside_winding * closed;
       }
-      if (spurious && widest.first != kNone) {
-        std::vector<std::uint32_t> both = r.members(widest.first);
-        both.insert(both.end(), r.members(widest.second).begin(), r.members(widest.second).end());
-        if (CircleResidual(points, both) >= options.coherence_residual) spurious = false;
-      }
       if (!spurious) {
         kept.insert(std::move(key));
         continue;
       }
+      bool coherent = true;
+      if (widest.first != kNone) {
+        std::vector<std::uint32_t> both = r.members(widest.first);
+        both.insert(both.end(), r.members(widest.second).begin(), r.members(widest.second).end());
+        // One cross-section: a circle fits it, and its centroid is not at a
+        // contact between two (CentroidGapRatio, as for kisses).
+        coherent = CircleResidual(points, both) < options.coherence_residual &&
+                   CentroidGapRatio(points, both) >= kCoherentGap;
+      }
+      if (!coherent) {
+        // Not one cross-section (two tubes side by side): cut the loop where
+        // its pieces share the fewest neighbour-graph edges instead.
+        std::vector<std::uint32_t> cycle = path;
+        cycle.push_back(loop.top);
+        if (node_of.empty()) node_of = NodeOfSample(r, points.size());
+        std::uint32_t cut_a = kNone, cut_b = kNone;
+        std::size_t fewest = std::numeric_limits<std::size_t>::max();
+        for (std::size_t t = 0; t < cycle.size(); ++t) {
+          const std::uint32_t x = cycle[t], y = cycle[(t + 1) % cycle.size()];
+          std::size_t shared = 0;
+          for (std::uint32_t smp : r.members(x)) {
+            for (std::uint32_t e = graph.offset[smp]; e < graph.offset[smp + 1]; ++e) {
+              shared += node_of[graph.neighbor[e]] == y;
+            }
+          }
+          if (shared < fewest) {
+            fewest = shared;
+            cut_a = x;
+            cut_b = y;
+          }
+        }
+        r.RemoveEdge(cut_a, cut_b);
+        changed = true;
+        break;
+      }
+      node_of.clear();  // merges below change it
       if (pairs.empty()) {
         for (std::uint32_t x : path) {
           if (x != br.split) r.Merge(loop.top, x);
