@@ -5,6 +5,8 @@
 
 #include "absl/status/status.h"
 #include "geometry.h"
+#include "kd_tree.h"
+#include "winding.h"
 
 namespace ogskel {
 namespace {
@@ -54,6 +56,57 @@ absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree
       label_of_sample[s] = index[v];
     }
     sk.nodes.push_back(node);
+  }
+  if (options.medial_nodes && !nodes.empty()) {
+    const std::vector<Vec3> inward = InwardNormals(points, graph, reeb);
+    const WindingNumber winding(points, graph, inward);
+    std::vector<double> w;
+    for (std::uint32_t v : nodes) w.push_back(winding.At(sk.nodes[index[v]].position));
+    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+    const double inside = 0.5 * std::clamp(w[w.size() / 2], 0.25, 1.0);
+    std::vector<KdTree::Point> kept;
+    for (std::uint32_t s = 0; s < points.size(); ++s) {
+      if (!graph.stray[s]) kept.push_back(points.position[s]);
+    }
+    const KdTree surface(kept);
+    for (std::uint32_t v : nodes) {
+      const auto& mem = reeb.members(v);
+      if (mem.size() < 16) continue;
+      Vec3 lo = points.position[mem[0]], hi = lo;
+      for (std::uint32_t s : mem) {
+        for (int a = 0; a < 3; ++a) {
+          lo[a] = std::min(lo[a], points.position[s][a]);
+          hi[a] = std::max(hi[a], points.position[s][a]);
+        }
+      }
+      Vec3& best = sk.nodes[index[v]].position;
+      double best_d = std::sqrt(surface.NearestOne(best, kNone).first);
+      // A 5 x 5 x 5 grid over the box, then a 3 x 3 x 3 one around its best
+      // point at a fifth of the step.
+      constexpr int kSteps = 5;
+      Vec3 step;
+      for (int a = 0; a < 3; ++a) step[a] = (hi[a] - lo[a]) / kSteps;
+      Vec3 centre{lo[0] + 2.5 * step[0], lo[1] + 2.5 * step[1], lo[2] + 2.5 * step[2]};
+      for (int round = 0; round < 2; ++round) {
+        const int half = round == 0 ? 2 : 1;
+        Vec3 next = best;
+        for (int i = -half; i <= half; ++i) {
+          for (int j = -half; j <= half; ++j) {
+            for (int k = -half; k <= half; ++k) {
+              const Vec3 q{centre[0] + i * step[0], centre[1] + j * step[1], centre[2] + k * step[2]};
+              const double d = std::sqrt(surface.NearestOne(q, kNone).first);
+              if (d > best_d && winding.At(q) >= inside) {
+                best_d = d;
+                next = q;
+              }
+            }
+          }
+        }
+        best = next;
+        centre = best;
+        step = geometry::Scale(step, 1.0 / kSteps);
+      }
+    }
   }
   if (control && control->cancelled()) return Cancelled();
   // Edges, each through the centroid of the samples where the two pieces meet.

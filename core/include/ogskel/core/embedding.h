@@ -23,6 +23,12 @@ struct EmbeddingOptions {
   // the piece boundary it follows the shape. Its weight is 0 (it absorbs no
   // point). Valid: true / false.
   bool boundary_nodes = true;
+  // Beyond the paper: a node at the point of its piece's bounding box that is
+  // farthest from the surface while inside it (winding number, see
+  // reeb_cleanup.h), instead of the centroid: the centroid of a thick,
+  // irregular cross-section (a fist, a one-sided view's arc) need not lie on
+  // the medial axis. Found on a 5^3 grid refined once. Valid: true / false.
+  bool medial_nodes = true;
 };
 
 // EmbedReebGraph: one node per alive Reeb node at the point-weighted centroid
