@@ -8,6 +8,8 @@ add_library(ogskel_formats
   src/pcd.cpp
   src/las.cpp
   src/point_cloud_io.cpp
+  src/local_frame.cpp
+  src/labelled_cloud.cpp
   src/json.cpp
   src/skeleton_json.cpp
   src/skeleton_ply.cpp

@@ -4,4 +4,7 @@ ogskel_test(formats_tests
     skeleton_test.cpp
     xyz_pcd_test.cpp
     las_test.cpp
-  LIBS ogskel_formats)
+    local_frame_test.cpp
+    file_io_test.cpp
+    swc_rules_test.cpp
+  LIBS ogskel_formats ogskel_synthetic ogskel_core)

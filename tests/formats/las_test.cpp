@@ -127,9 +127,11 @@ TEST(formats_LasRoundTrip, WithinScale) {
     EXPECT_GT(scale, 0);
     EXPECT_LE(scale, std::max(extent / 1e8, 1e-7));
     for (std::size_t i = 0; i < c.xyz.size(); ++i) {
-      // Half a scale step, plus the float rounding on the way back.
-      double tol = scale / 2 + std::abs(c.xyz[i]) * 1.2e-7;
-      ASSERT_NEAR(back->xyz[i], c.xyz[i], tol) << i;
+      // Half a scale step, plus the float rounding on the way back (of the
+      // point relative to the origin the reader chose).
+      const double got = back->origin[i % 3] + back->xyz[i];
+      double tol = scale / 2 + std::abs(back->xyz[i]) * 1.2e-7;
+      ASSERT_NEAR(got, c.xyz[i], tol) << i;
     }
   }
 }

@@ -299,10 +299,22 @@ TEST(formats_PlyMalformed, Variants) {
       {big_list, kInvalid, "face data truncated"},
       {"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty "
        "float z\nend_header\n1 2 3\n4 5\n",
-       kInvalid, "vertex data truncated: header announces 2 vertices, the file ends in vertex 1"},
+       kInvalid, "line 9 (vertex 1): too few values for the 3 properties of vertex"},
+      {"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty "
+       "float z\nend_header\n1 2 3\n4 5\n6 7 8\n",
+       kInvalid, "line 9 (vertex 1): too few values for the 3 properties of vertex (a missing column?)"},
+      {"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty "
+       "float z\nend_header\n1 2 3 4\n5 6\n",
+       kInvalid, "line 8 (vertex 0): more values than the 3 properties of vertex: \"4\" (an extra column?)"},
+      {"ply\nformat ascii 1.0\nelement vertex 2\nproperty float x\nproperty float y\nproperty "
+       "float z\nend_header\n1 2 3\n\n4 5 6 7\n",
+       kInvalid, "line 10 (vertex 1): more values"},
+      {"ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int v\nelement vertex 1\nproperty "
+       "float x\nproperty float y\nproperty float z\nend_header\n3 1 2 3 4\n1 2 3\n",
+       kInvalid, "line 10 (face 0): more values than the 1 properties of face"},
       {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty "
        "float z\nend_header\n1 abc 3\n",
-       kInvalid, "vertex 0: property y: not a number: \"abc\""},
+       kInvalid, "line 8 (vertex 0): property y: not a number: \"abc\""},
       {"ply\nformat ascii 1.0\nelement face 1\nproperty list uchar int v\nelement vertex 1\nproperty "
        "float x\nproperty float y\nproperty float z\nend_header\n-3 1 2 3\n1 2 3\n",
        kInvalid, "bad length"},

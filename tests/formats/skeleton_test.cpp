@@ -12,6 +12,7 @@ namespace ogskel::io {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using testing::Msg;
 
 constexpr auto kInvalid = absl::StatusCode::kInvalidArgument;
@@ -31,6 +32,7 @@ Skeleton MakeSkeleton() {
   // 0-1-2-3-0 cycle, 1-4-5-1 cycle, component {6,7}.
   sk.edges = {{0, 1}, {0, 3}, {1, 2}, {1, 4}, {1, 5}, {2, 3}, {4, 5}, {6, 7}};
   sk.stats.points = 123456789012ull;
+  sk.stats.stray_points = 77;
   sk.stats.max_points_per_leaf = 351;
   sk.stats.octree_depth = 9;
   sk.stats.leaves = 1000;
@@ -68,8 +70,10 @@ void ExpectSameGraph(const Skeleton& a, const Skeleton& b, bool weight, bool rad
   EXPECT_EQ(a.edges, b.edges);
 }
 
+// The counts; timings are not in the files.
 void ExpectSameStats(const SkeletonStats& a, const SkeletonStats& b) {
   EXPECT_EQ(a.points, b.points);
+  EXPECT_EQ(a.stray_points, b.stray_points);
   EXPECT_EQ(a.max_points_per_leaf, b.max_points_per_leaf);
   EXPECT_EQ(a.octree_depth, b.octree_depth);
   EXPECT_EQ(a.leaves, b.leaves);
@@ -84,12 +88,6 @@ void ExpectSameStats(const SkeletonStats& a, const SkeletonStats& b) {
   EXPECT_EQ(a.skeleton_edges, b.skeleton_edges);
   EXPECT_EQ(a.components, b.components);
   EXPECT_EQ(a.cycles, b.cycles);
-  EXPECT_EQ(a.seconds_validate, b.seconds_validate);
-  EXPECT_EQ(a.seconds_octree, b.seconds_octree);
-  EXPECT_EQ(a.seconds_graph, b.seconds_graph);
-  EXPECT_EQ(a.seconds_reduce, b.seconds_reduce);
-  EXPECT_EQ(a.seconds_refine, b.seconds_refine);
-  EXPECT_EQ(a.seconds_total, b.seconds_total);
 }
 
 TEST(formats_SkeletonJson, RoundTripIsExact) {
@@ -112,11 +110,21 @@ TEST(formats_SkeletonJson, SchemaKeysPresent) {
         "\"leaves\": 1000", "\"graph_vertices\": 1000", "\"graph_edges\": 2500",
         "\"candidate_edges\": 3000", "\"reduced_vertices\": 8", "\"reduced_edges\": 8",
         "\"e_merges\": 700", "\"v_merges\": 292", "\"skeleton_nodes\": 8", "\"skeleton_edges\": 8",
-        "\"components\": 2", "\"cycles\": 2", "\"seconds_validate\": 0.001", "\"seconds_octree\": ",
-        "\"seconds_graph\": ", "\"seconds_reduce\": 2e-09", "\"seconds_refine\": 0.5",
-        "\"seconds_total\": 1.2"}) {
+        "\"components\": 2", "\"cycles\": 2", "\"stray_points\": 77"}) {
     EXPECT_THAT(text, HasSubstr(key));
   }
+  // Timings would make the same skeleton a different file each run.
+  EXPECT_THAT(text, Not(HasSubstr("seconds")));
+}
+
+TEST(formats_SkeletonJson, OldFilesWithTimingsStillRead) {
+  auto r = ParseSkeleton(
+      R"({"format": "ogskel-skeleton", "version": 1, "nodes": [], "edges": [],
+          "stats": {"points": 5, "seconds_total": 1.5}})",
+      SkeletonFormat::kJson, "old.json");
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->stats.points, 5u);
+  EXPECT_EQ(r->stats.seconds_total, 1.5);
 }
 
 TEST(formats_SkeletonJson, EmptySkeletonAndNonFinite) {
@@ -253,7 +261,10 @@ TEST(formats_SkeletonSwc, RoundTripRestoresCycleEdgesFromComments) {
   auto text = SerializeSkeleton(sk, SkeletonFormat::kSwc);
   ASSERT_TRUE(text.ok());
   // 8 nodes, 2 components: a forest of 6 edges, 2 closing cycles.
-  EXPECT_THAT(*text, HasSubstr("# cycle-edge 3 4\n"));  // 2-3: node 3 was reached from 0 first
+  // BFS from node 0: ids 1..6 are nodes 0 1 3 2 4 5, then 6 7; the edges
+  // 2-3 and 4-5 close the cycles.
+  EXPECT_THAT(*text, HasSubstr("# node-index 0 1 3 2 4 5 6 7\n"));
+  EXPECT_THAT(*text, HasSubstr("# cycle-edge 3 4\n"));
   EXPECT_THAT(*text, HasSubstr("# cycle-edge 5 6\n"));
   int node_lines = 0, roots = 0;
   std::istringstream in(*text);

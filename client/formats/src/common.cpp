@@ -1,10 +1,13 @@
 #include "common.h"
 
+#include "ogskel/formats/file_io.h"
+
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -35,10 +38,13 @@ absl::Status ErrnoStatus(int err, const std::string& path, std::string_view what
   }
 }
 
+// "-" is standard input (a pipe is read, a redirected file mapped).
+const char* OsPath(const std::string& path) { return path == "-" ? "/dev/stdin" : path.c_str(); }
+
 }  // namespace
 
 absl::StatusOr<std::string> ReadFileBytes(const std::string& path) {
-  FilePtr f(std::fopen(path.c_str(), "rb"));
+  FilePtr f(std::fopen(OsPath(path), "rb"));
   if (!f) return ErrnoStatus(errno, path, "cannot open");
   struct stat st;
   if (fstat(fileno(f.get()), &st) != 0) return ErrnoStatus(errno, path, "cannot stat");
@@ -82,7 +88,7 @@ FileBytes::~FileBytes() {
 
 absl::StatusOr<FileBytes> FileBytes::Open(const std::string& path) {
   FileBytes out;
-  int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  int fd = open(OsPath(path), O_RDONLY | O_CLOEXEC);
   if (fd >= 0) {
     struct stat st;
     if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
@@ -119,14 +125,7 @@ void ReserveFloats(std::vector<float>* v, std::size_t n) {
 }
 
 absl::Status WriteFileBytes(const std::string& path, std::string_view bytes) {
-  FilePtr f(std::fopen(path.c_str(), "wb"));
-  if (!f) return ErrnoStatus(errno, path, "cannot create");
-  if (!bytes.empty() && std::fwrite(bytes.data(), 1, bytes.size(), f.get()) != bytes.size()) {
-    return ErrnoStatus(errno, path, "write error");
-  }
-  std::FILE* raw = f.release();
-  if (std::fclose(raw) != 0) return ErrnoStatus(errno, path, "write error");
-  return absl::OkStatus();
+  return WriteFileAtomically(path, bytes);
 }
 
 std::string Extension(std::string_view path) {
@@ -257,3 +256,59 @@ std::string Quote(std::string_view token) {
 }
 
 }  // namespace ogskel::io::internal
+
+namespace ogskel::io {
+namespace {
+
+// WriteAll writes every byte to `fd`; errno is set on failure.
+bool WriteAll(int fd, std::string_view bytes) {
+  while (!bytes.empty()) {
+    const ssize_t n = ::write(fd, bytes.data(), bytes.size());
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return false;
+    }
+    bytes.remove_prefix(static_cast<std::size_t>(n));
+  }
+  return true;
+}
+
+}  // namespace
+
+absl::Status WriteFileAtomically(const std::string& path, std::string_view bytes) {
+  if (path == "-") {
+    if (!WriteAll(STDOUT_FILENO, bytes)) return internal::ErrnoStatus(errno, "standard output", "write error");
+    return absl::OkStatus();
+  }
+  const std::size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+  const std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
+  if (base.empty()) return internal::ErrnoStatus(EISDIR, path, "cannot create");
+  // A unique name next to the target, so the rename stays on one file
+  // system; O_EXCL never reuses someone else's file. 0666 lets the umask
+  // decide the mode, as a plain fopen would.
+  static std::atomic<unsigned> counter{0};
+  std::string tmp;
+  int fd = -1;
+  for (int attempt = 0; attempt < 100 && fd < 0; ++attempt) {
+    tmp = internal::Cat(dir, ".", base, ".", ::getpid(), "-", counter.fetch_add(1), ".tmp");
+    fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (fd < 0 && errno != EEXIST) break;
+  }
+  if (fd < 0) return internal::ErrnoStatus(errno, path, "cannot create");
+  const bool written = WriteAll(fd, bytes);
+  const int write_errno = errno;
+  if (::close(fd) != 0 || !written) {
+    const int err = written ? errno : write_errno;
+    ::unlink(tmp.c_str());
+    return internal::ErrnoStatus(err, path, "write error (the old file, if any, is unchanged)");
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    return internal::ErrnoStatus(err, path, "cannot replace");
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace ogskel::io

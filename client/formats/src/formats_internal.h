@@ -1,6 +1,7 @@
 // Internal: one parser and one serializer per point-cloud format.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 
@@ -9,10 +10,21 @@
 
 namespace ogskel::io::internal {
 
-absl::StatusOr<PointCloud> ParsePly(std::string_view bytes, std::string_view name, CloudFileInfo* info);
-absl::StatusOr<PointCloud> ParseXyz(std::string_view bytes, std::string_view name, CloudFileInfo* info);
-absl::StatusOr<PointCloud> ParsePcd(std::string_view bytes, std::string_view name, CloudFileInfo* info);
-absl::StatusOr<PointCloud> ParseLas(std::string_view bytes, std::string_view name, CloudFileInfo* info);
+// `max_points` (0 = no limit): a file holding more points is OutOfRange
+// (CheckPointLimit), found from the header where there is one, before the
+// points are read.
+absl::StatusOr<PointCloud> ParsePly(std::string_view bytes, std::string_view name, CloudFileInfo* info,
+                                    std::uint64_t max_points);
+absl::StatusOr<PointCloud> ParseXyz(std::string_view bytes, std::string_view name, CloudFileInfo* info,
+                                    std::uint64_t max_points);
+absl::StatusOr<PointCloud> ParsePcd(std::string_view bytes, std::string_view name, CloudFileInfo* info,
+                                    std::uint64_t max_points);
+absl::StatusOr<PointCloud> ParseLas(std::string_view bytes, std::string_view name, CloudFileInfo* info,
+                                    std::uint64_t max_points);
+
+// OutOfRange "NAME: the file holds N points, more than the limit of M"
+// when max_points > 0 and points > max_points.
+absl::Status CheckPointLimit(std::string_view name, std::uint64_t points, std::uint64_t max_points);
 
 absl::StatusOr<std::string> SerializePly(PointCloudView cloud, CloudEncoding encoding);
 absl::StatusOr<std::string> SerializeXyz(PointCloudView cloud, CloudEncoding encoding);

@@ -2,6 +2,7 @@
 // first 12 bytes of every record) are read; scale and offset are applied in
 // double precision, then rounded to float. LAZ (the compression bit 0x80 or
 // 0x40 set in the point format byte) is Unimplemented.
+#include <array>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -21,7 +22,7 @@ constexpr std::size_t kHeader14 = 375;
 }  // namespace
 
 absl::StatusOr<PointCloud> ParseLas(std::string_view bytes, std::string_view name,
-                                    CloudFileInfo* info) {
+                                    CloudFileInfo* info, std::uint64_t max_points) {
   if (bytes.substr(0, 4) != "LASF") return Invalid(name, "not a LAS file: it does not start with \"LASF\"");
   if (bytes.size() < kHeader12) {
     return Invalid(name, "LAS header truncated: file has ", bytes.size(), " bytes, a header needs ",
@@ -88,15 +89,42 @@ absl::StatusOr<PointCloud> ParseLas(std::string_view bytes, std::string_view nam
     info->format = CloudFormat::kLas;
     info->variant = Cat("LAS ", major, ".", minor, " format ", format);
   }
+  if (absl::Status s = CheckPointLimit(name, count, max_points); !s.ok()) return s;
   PointCloud cloud;
   const std::size_t n = static_cast<std::size_t>(count);
+  const char* const first = bytes.data() + data_offset;
+  // The origin comes from the bounds of the integer coordinates (one pass
+  // over them), so each point is X * scale + (offset - origin) in double
+  // precision before it becomes float: georeferenced scans keep their
+  // millimetres.
+  std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};
+  if (n > 0) {
+    std::int32_t imin[3], imax[3];
+    for (int a = 0; a < 3; ++a) imin[a] = imax[a] = LoadLE<std::int32_t>(first + 4 * a);
+    const char* p = first;
+    for (std::size_t i = 0; i < n; ++i, p += record) {
+      for (int a = 0; a < 3; ++a) {
+        const std::int32_t v = LoadLE<std::int32_t>(p + 4 * a);
+        imin[a] = std::min(imin[a], v);
+        imax[a] = std::max(imax[a], v);
+      }
+    }
+    for (int a = 0; a < 3; ++a) {
+      const double u = imin[a] * scale[a] + offset[a], v = imax[a] * scale[a] + offset[a];
+      lo[a] = std::min(u, v);
+      hi[a] = std::max(u, v);
+    }
+  }
+  cloud.origin = ChooseOrigin(lo, hi);
+  double shift[3];
+  for (int a = 0; a < 3; ++a) shift[a] = offset[a] - cloud.origin[a];
   ReserveFloats(&cloud.xyz, 3 * n);
   cloud.xyz.resize(3 * n);
-  const char* p = bytes.data() + data_offset;
+  const char* p = first;
   float* dst = cloud.xyz.data();
   for (std::size_t i = 0; i < n; ++i, p += record, dst += 3) {
     for (int a = 0; a < 3; ++a) {
-      dst[a] = NarrowToFloat(LoadLE<std::int32_t>(p + 4 * a) * scale[a] + offset[a]);
+      dst[a] = NarrowToFloat(LoadLE<std::int32_t>(p + 4 * a) * scale[a] + shift[a]);
     }
   }
   return cloud;

@@ -23,22 +23,24 @@ struct Field {
 
 enum class Data { kAscii, kBinary, kCompressed };
 
-inline float LoadField(const char* p, const Field& f) {
+// The value of a binary field in double precision (exact for every type but
+// 64-bit integers beyond 2^53).
+inline double LoadField(const char* p, const Field& f) {
   switch (f.type) {
-    case 'F': return f.size == 4 ? LoadLE<float>(p) : NarrowToFloat(LoadLE<double>(p));
+    case 'F': return f.size == 4 ? LoadLE<float>(p) : LoadLE<double>(p);
     case 'I':
       switch (f.size) {
-        case 1: return static_cast<float>(static_cast<std::int8_t>(*p));
-        case 2: return static_cast<float>(LoadLE<std::int16_t>(p));
-        case 4: return static_cast<float>(LoadLE<std::int32_t>(p));
-        default: return static_cast<float>(LoadLE<std::int64_t>(p));
+        case 1: return static_cast<double>(static_cast<std::int8_t>(*p));
+        case 2: return static_cast<double>(LoadLE<std::int16_t>(p));
+        case 4: return static_cast<double>(LoadLE<std::int32_t>(p));
+        default: return static_cast<double>(LoadLE<std::int64_t>(p));
       }
     default:
       switch (f.size) {
-        case 1: return static_cast<float>(static_cast<std::uint8_t>(*p));
-        case 2: return static_cast<float>(LoadLE<std::uint16_t>(p));
-        case 4: return static_cast<float>(LoadLE<std::uint32_t>(p));
-        default: return static_cast<float>(LoadLE<std::uint64_t>(p));
+        case 1: return static_cast<double>(static_cast<std::uint8_t>(*p));
+        case 2: return static_cast<double>(LoadLE<std::uint16_t>(p));
+        case 4: return static_cast<double>(LoadLE<std::uint32_t>(p));
+        default: return static_cast<double>(LoadLE<std::uint64_t>(p));
       }
   }
 }
@@ -60,7 +62,7 @@ bool LooksLikePcd(std::string_view bytes) {
 }
 
 absl::StatusOr<PointCloud> ParsePcd(std::string_view bytes, std::string_view name,
-                                    CloudFileInfo* info) {
+                                    CloudFileInfo* info, std::uint64_t max_points) {
   std::vector<Field> fields;
   std::vector<std::string_view> sizes, types, counts;
   bool have_width = false, have_height = false, have_points = false, have_data = false;
@@ -182,14 +184,18 @@ absl::StatusOr<PointCloud> ParsePcd(std::string_view bytes, std::string_view nam
     info->variant = data == Data::kAscii ? "ascii" : data == Data::kBinary ? "binary" : "binary_compressed";
   }
 
+  if (absl::Status s = CheckPointLimit(name, points, max_points); !s.ok()) return s;
   PointCloud cloud;
   const std::string_view body = bytes.substr(data_offset);
   if (data == Data::kAscii) {
+    // Text is read in double precision and made relative to the origin
+    // (local_frame.h) before it becomes float.
+    std::vector<double> wide;
     std::uint64_t cap = body.size() / (2 * std::max<std::uint64_t>(1, tokens)) + 1;
-    ReserveFloats(&cloud.xyz, static_cast<std::size_t>(std::min(points, cap)) * 3);
+    wide.reserve(static_cast<std::size_t>(std::min(points, cap)) * 3);
     std::size_t pos = 0;
     for (std::uint64_t i = 0; i < points; ++i) {
-      float v[3] = {0, 0, 0};
+      double v[3] = {0, 0, 0};
       for (std::uint64_t t = 0; t < tokens; ++t) {
         while (pos < body.size() && IsSpace(body[pos])) ++pos;
         std::size_t b = pos;
@@ -201,14 +207,17 @@ absl::StatusOr<PointCloud> ParsePcd(std::string_view bytes, std::string_view nam
         for (int a = 0; a < 3; ++a) {
           if (axis[a]->token == t) {
             std::string_view tok = body.substr(b, pos - b);
-            if (!ParseFloat(tok, &v[a])) {
+            if (!ParseDouble(tok, &v[a])) {
               return Invalid(name, "PCD point ", i, ": ", axis[a]->name, " is not a number: ", Quote(tok));
             }
           }
         }
       }
-      cloud.xyz.insert(cloud.xyz.end(), v, v + 3);
+      wide.insert(wide.end(), v, v + 3);
     }
+    ReserveFloats(&cloud.xyz, wide.size());
+    cloud.xyz.resize(wide.size());
+    cloud.origin = LocalizeDoubles(wide.data(), wide.size() / 3, cloud.xyz.data());
     return cloud;
   }
 
@@ -250,6 +259,19 @@ absl::StatusOr<PointCloud> ParsePcd(std::string_view bytes, std::string_view nam
   ReserveFloats(&cloud.xyz, 3 * n);
   cloud.xyz.resize(3 * n);
   float* dst = cloud.xyz.data();
+  // Float32 coordinates are copied as they are (and re-centred only when far
+  // from 0); others are collected in double precision and made relative to
+  // the origin before they become float.
+  bool floats = true;
+  for (int a = 0; a < 3; ++a) floats = floats && axis[a]->type == 'F' && axis[a]->size == 4;
+  std::vector<double> wide(floats ? 0 : 3 * n);
+  auto store = [&](std::size_t i, double v) {
+    if (floats) {
+      dst[i] = static_cast<float>(v);  // exact: v came from a float
+    } else {
+      wide[i] = v;
+    }
+  };
   if (data == Data::kBinary) {
     const bool fast = axis[0]->type == 'F' && axis[0]->size == 4 && axis[1] == axis[0] + 1 &&
                       axis[2] == axis[0] + 2 && axis[0]->count == 1 && axis[1]->count == 1 &&
@@ -264,7 +286,7 @@ absl::StatusOr<PointCloud> ParsePcd(std::string_view bytes, std::string_view nam
       for (std::size_t i = 0; i < n; ++i, p += st) std::memcpy(dst + 3 * i, p + o, 12);
     } else {
       for (std::size_t i = 0; i < n; ++i, p += st) {
-        for (int a = 0; a < 3; ++a) dst[3 * i + a] = LoadField(p + axis[a]->offset, *axis[a]);
+        for (int a = 0; a < 3; ++a) store(3 * i + a, LoadField(p + axis[a]->offset, *axis[a]));
       }
     }
   } else {
@@ -274,9 +296,10 @@ absl::StatusOr<PointCloud> ParsePcd(std::string_view bytes, std::string_view nam
       const std::size_t block = static_cast<std::size_t>(f.offset) * n;  // <= need
       const std::size_t fstep = static_cast<std::size_t>(f.size * f.count);
       const char* p = rows.data() + block;
-      for (std::size_t i = 0; i < n; ++i, p += fstep) dst[3 * i + a] = LoadField(p, f);
+      for (std::size_t i = 0; i < n; ++i, p += fstep) store(3 * i + a, LoadField(p, f));
     }
   }
+  cloud.origin = floats ? LocalizeFloats(dst, n) : LocalizeDoubles(wide.data(), n, dst);
   return cloud;
 }
 

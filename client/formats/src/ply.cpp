@@ -196,21 +196,59 @@ absl::StatusOr<PlyHeader> ParsePlyHeader(std::string_view bytes, std::string_vie
   return h;
 }
 
+PlyBodyReader::PlyBodyReader(std::string_view bytes, const PlyHeader& header,
+                             std::string_view name)
+    : bytes_(bytes), header_(header), name_(name), pos_(header.data_offset) {
+  line_ += static_cast<std::uint64_t>(
+      std::count(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(pos_), '\n'));
+}
+
 absl::Status PlyBodyReader::Truncated(const PlyElement& e, std::uint64_t row) const {
+  if (header_.encoding == PlyEncoding::kAscii && pos_ < bytes_.size()) {
+    return RowError(e, row, Cat("too few values for the ", e.properties.size(), " properties of ",
+                                e.name, " (a missing column?)"));
+  }
   return Invalid(name_, e.name, " data truncated: header announces ", e.count, " ",
                  Plural(e.name), ", the file ends in ", e.name, " ", row);
+}
+
+absl::Status PlyBodyReader::RowError(const PlyElement& e, std::uint64_t row,
+                                     std::string_view what) const {
+  return Invalid(name_, "line ", line_, " (", e.name, " ", row, "): ", what);
 }
 
 bool PlyBodyReader::NextToken(std::string_view* token) {
   const std::size_t n = bytes_.size();
   std::size_t p = pos_;
-  while (p < n && IsSpace(bytes_[p])) ++p;
+  while (p < n && bytes_[p] != '\n' && IsSpace(bytes_[p])) ++p;
   std::size_t start = p;
   while (p < n && !IsSpace(bytes_[p])) ++p;
   pos_ = p;
   if (p == start) return false;
   *token = bytes_.substr(start, p - start);
   return true;
+}
+
+bool PlyBodyReader::BeginRow() {
+  const std::size_t n = bytes_.size();
+  while (pos_ < n && IsSpace(bytes_[pos_])) {
+    if (bytes_[pos_] == '\n') ++line_;
+    ++pos_;
+  }
+  return pos_ < n;
+}
+
+absl::Status PlyBodyReader::EndRow(const PlyElement& e, std::uint64_t row) {
+  std::string_view extra;
+  if (NextToken(&extra)) {
+    return RowError(e, row, Cat("more values than the ", e.properties.size(), " properties of ",
+                                e.name, ": ", Quote(extra), " (an extra column?)"));
+  }
+  if (pos_ < bytes_.size()) {  // at the '\n'
+    ++pos_;
+    ++line_;
+  }
+  return absl::OkStatus();
 }
 
 absl::Status PlyBodyReader::SkipListItems(const PlyElement& e, const PlyProperty& p,
@@ -221,7 +259,7 @@ absl::Status PlyBodyReader::SkipListItems(const PlyElement& e, const PlyProperty
     if (!NextToken(&tok)) return Truncated(e, row);
     std::uint64_t count = 0;
     if (!ParseU64(tok, &count)) {
-      return Invalid(name_, e.name, " ", row, ": list ", p.name, ": bad length ", Quote(tok));
+      return RowError(e, row, Cat("list ", p.name, ": bad length ", Quote(tok)));
     }
     for (std::uint64_t i = 0; i < count; ++i) {
       if (!NextToken(&tok)) return Truncated(e, row);
@@ -258,12 +296,14 @@ absl::Status PlyBodyReader::Skip(const PlyElement& e) {
   }
   // Every row consumes at least one byte or token, so this loop ends at the
   // end of the data at the latest.
+  const bool ascii = header_.encoding == PlyEncoding::kAscii;
   for (std::uint64_t row = 0; row < e.count; ++row) {
+    if (ascii && !BeginRow()) return Truncated(e, row);
     for (const PlyProperty& p : e.properties) {
       if (p.is_list) {
         absl::Status s = SkipListItems(e, p, row);
         if (!s.ok()) return s;
-      } else if (header_.encoding == PlyEncoding::kAscii) {
+      } else if (ascii) {
         std::string_view tok;
         if (!NextToken(&tok)) return Truncated(e, row);
       } else {
@@ -271,6 +311,9 @@ absl::Status PlyBodyReader::Skip(const PlyElement& e) {
         if (bytes_.size() - pos_ < sz) return Truncated(e, row);
         pos_ += sz;
       }
+    }
+    if (ascii) {
+      if (absl::Status s = EndRow(e, row); !s.ok()) return s;
     }
   }
   return absl::OkStatus();
@@ -381,6 +424,7 @@ absl::Status PlyBodyReader::ReadAscii(const PlyElement& e, const std::vector<int
   std::vector<T> row_values(k);
   std::string_view tok;
   for (std::uint64_t row = 0; row < e.count; ++row) {
+    if (!BeginRow()) return Truncated(e, row);
     for (std::size_t q = 0; q < e.properties.size(); ++q) {
       const PlyProperty& p = e.properties[q];
       if (p.is_list) {
@@ -403,12 +447,10 @@ absl::Status PlyBodyReader::ReadAscii(const PlyElement& e, const std::vector<int
       } else {
         ok = ParseDouble(tok, &v);
       }
-      if (!ok) {
-        return Invalid(name_, e.name, " ", row, ": property ", p.name, ": not a number: ",
-                       Quote(tok));
-      }
+      if (!ok) return RowError(e, row, Cat("property ", p.name, ": not a number: ", Quote(tok)));
       row_values[static_cast<std::size_t>(slot[q])] = v;
     }
+    if (absl::Status s = EndRow(e, row); !s.ok()) return s;
     out->insert(out->end(), row_values.begin(), row_values.end());
   }
   return absl::OkStatus();
@@ -440,7 +482,7 @@ absl::Status PlyBodyReader::Read(int element, const std::vector<int>& props, std
 }
 
 absl::StatusOr<PointCloud> ParsePly(std::string_view bytes, std::string_view name,
-                                    CloudFileInfo* info) {
+                                    CloudFileInfo* info, std::uint64_t max_points) {
   absl::StatusOr<PlyHeader> header = ParsePlyHeader(bytes, name);
   if (!header.ok()) return header.status();
   int v = header->Find("vertex");
@@ -456,10 +498,27 @@ absl::StatusOr<PointCloud> ParsePly(std::string_view bytes, std::string_view nam
     info->format = CloudFormat::kPly;
     info->variant = std::string(PlyEncodingName(header->encoding));
   }
+  if (absl::Status s = CheckPointLimit(name, e.count, max_points); !s.ok()) return s;
   PointCloud cloud;
   PlyBodyReader reader(bytes, *header, name);
-  absl::Status s = reader.Read(v, props, &cloud.xyz);
-  if (!s.ok()) return s;
+  // Float32 binary coordinates are read as they are (one memcpy when they
+  // are the whole row) and re-centred only when far from 0; everything else
+  // (double, integer, ascii text) is read in double precision and made
+  // relative to the origin before it becomes float.
+  bool float_binary = header->encoding != PlyEncoding::kAscii;
+  for (int q : props) {
+    float_binary = float_binary && e.properties[static_cast<std::size_t>(q)].type == PlyType::kFloat32;
+  }
+  if (float_binary) {
+    if (absl::Status s = reader.Read(v, props, &cloud.xyz); !s.ok()) return s;
+    cloud.origin = LocalizeFloats(cloud.xyz.data(), cloud.size());
+    return cloud;
+  }
+  std::vector<double> xyz;
+  if (absl::Status s = reader.Read(v, props, &xyz); !s.ok()) return s;
+  ReserveFloats(&cloud.xyz, xyz.size());
+  cloud.xyz.resize(xyz.size());
+  cloud.origin = LocalizeDoubles(xyz.data(), xyz.size() / 3, cloud.xyz.data());
   return cloud;
 }
 

@@ -53,8 +53,7 @@ absl::StatusOr<PlyHeader> ParsePlyHeader(std::string_view bytes, std::string_vie
 // Walks the body element by element, in file order.
 class PlyBodyReader {
  public:
-  PlyBodyReader(std::string_view bytes, const PlyHeader& header, std::string_view name)
-      : bytes_(bytes), header_(header), name_(name), pos_(header.data_offset) {}
+  PlyBodyReader(std::string_view bytes, const PlyHeader& header, std::string_view name);
 
   // Skips whole elements until `element` (an index into header.elements) is next.
   absl::Status SkipTo(int element);
@@ -74,14 +73,23 @@ class PlyBodyReader {
                                   std::vector<T>* out);
   template <typename T>
   absl::Status ReadAscii(const PlyElement& e, const std::vector<int>& props, std::vector<T>* out);
+  // Ascii rows are lines: NextToken never passes the end of the line, and
+  // a row with a missing or an extra value is an error naming its line.
   bool NextToken(std::string_view* token);
+  // BeginRow skips blank lines; false at the end of the data.
+  bool BeginRow();
+  // EndRow expects the end of the row's line (extra values are an error).
+  absl::Status EndRow(const PlyElement& e, std::uint64_t row);
   absl::Status SkipListItems(const PlyElement& e, const PlyProperty& p, std::uint64_t row);
   absl::Status Truncated(const PlyElement& e, std::uint64_t row) const;
+  // Ascii: "NAME: line L (vertex R): WHAT".
+  absl::Status RowError(const PlyElement& e, std::uint64_t row, std::string_view what) const;
 
   std::string_view bytes_;
   const PlyHeader& header_;
   std::string_view name_;
   std::size_t pos_;
+  std::uint64_t line_ = 1;  // ascii: the line pos_ is on (1 = the magic line)
   int next_element_ = 0;
 };
 

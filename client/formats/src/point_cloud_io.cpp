@@ -60,8 +60,19 @@ std::string_view CloudFormatName(CloudFormat format) {
   return "auto";
 }
 
+namespace internal {
+
+absl::Status CheckPointLimit(std::string_view name, std::uint64_t points, std::uint64_t max_points) {
+  if (max_points == 0 || points <= max_points) return absl::OkStatus();
+  return absl::OutOfRangeError(
+      Cat(name, ": the file holds ", points, " points, more than the limit of ", max_points));
+}
+
+}  // namespace internal
+
 absl::StatusOr<PointCloud> ParsePointCloud(std::string_view bytes, CloudFormat format,
-                                           std::string_view name, CloudFileInfo* info) {
+                                           std::string_view name, CloudFileInfo* info,
+                                           std::uint64_t max_points) {
   if (format == CloudFormat::kAuto) {
     format = FormatFromContent(bytes);
     if (format == CloudFormat::kAuto) format = FormatFromExtension(name);
@@ -77,20 +88,20 @@ absl::StatusOr<PointCloud> ParsePointCloud(std::string_view bytes, CloudFormat f
   }
   if (info) *info = CloudFileInfo{format, ""};
   switch (format) {
-    case CloudFormat::kPly: return internal::ParsePly(bytes, name, info);
-    case CloudFormat::kXyz: return internal::ParseXyz(bytes, name, info);
-    case CloudFormat::kPcd: return internal::ParsePcd(bytes, name, info);
-    case CloudFormat::kLas: return internal::ParseLas(bytes, name, info);
+    case CloudFormat::kPly: return internal::ParsePly(bytes, name, info, max_points);
+    case CloudFormat::kXyz: return internal::ParseXyz(bytes, name, info, max_points);
+    case CloudFormat::kPcd: return internal::ParsePcd(bytes, name, info, max_points);
+    case CloudFormat::kLas: return internal::ParseLas(bytes, name, info, max_points);
     case CloudFormat::kAuto: break;
   }
   return internal::Invalid(name, "unknown point cloud format");
 }
 
 absl::StatusOr<PointCloud> ReadPointCloud(const std::string& path, CloudFormat format,
-                                          CloudFileInfo* info) {
+                                          CloudFileInfo* info, std::uint64_t max_points) {
   absl::StatusOr<internal::FileBytes> file = internal::FileBytes::Open(path);
   if (!file.ok()) return file.status();
-  return ParsePointCloud(file->bytes(), format, path, info);
+  return ParsePointCloud(file->bytes(), format, path, info, max_points);
 }
 
 absl::StatusOr<std::string> SerializePointCloud(PointCloudView cloud, CloudFormat format,

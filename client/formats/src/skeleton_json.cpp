@@ -2,7 +2,8 @@
 //   {"format": "ogskel-skeleton", "version": 1,
 //    "nodes": [{"id": 0, "position": [x, y, z], "weight": w, "radius": r}, ...],
 //    "edges": [[a, b], ...],
-//    "stats": {"points": ..., ... every SkeletonStats field by name ...}}
+//    "stats": {"points": ..., ... every SkeletonStats count by name ...}}
+// (no timings: the file depends on the cloud and the options only)
 #include <cstdint>
 #include <limits>
 
@@ -31,6 +32,7 @@ struct DoubleField {
 // In the order of the struct, which is the order written.
 constexpr U64Field kU64Fields[] = {
     {"points", &SkeletonStats::points},
+    {"stray_points", &SkeletonStats::stray_points},
     {"leaves", &SkeletonStats::leaves},
     {"graph_vertices", &SkeletonStats::graph_vertices},
     {"graph_edges", &SkeletonStats::graph_edges},
@@ -48,6 +50,9 @@ constexpr U32Field kU32Fields[] = {
     {"max_points_per_leaf", &SkeletonStats::max_points_per_leaf},
     {"octree_depth", &SkeletonStats::octree_depth},
 };
+// Timings are read (files from before they were dropped) but never written:
+// the same cloud must give the same file byte for byte (the CLI prints them
+// on stderr with --timings).
 constexpr DoubleField kDoubleFields[] = {
     {"seconds_validate", &SkeletonStats::seconds_validate},
     {"seconds_octree", &SkeletonStats::seconds_octree},
@@ -129,11 +134,6 @@ std::string SerializeSkeletonJson(const Skeleton& skeleton) {
     AppendKey(&out, f.name);
     // uint64 beyond int64: write the digits directly.
     out += Cat(st.*f.field);
-  }
-  for (const DoubleField& f : kDoubleFields) {
-    sep();
-    AppendKey(&out, f.name);
-    AppendJsonNumber(&out, st.*f.field);
   }
   out += "\n  }\n}\n";
   return out;

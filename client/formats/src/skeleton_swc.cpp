@@ -1,10 +1,15 @@
-// Skeleton SWC (neuron morphology): `id type x y z radius parent` per line.
-// SWC holds a forest, so the writer keeps a BFS spanning forest (from the
-// lowest-index node of each component, neighbours in increasing order) and
-// lists every other edge as a comment `# cycle-edge a b` (SWC ids), which the
-// reader turns back into edges. Ids are node index + 1; lines come in BFS
-// order, so every parent precedes its children. Type is 0 (undefined). SWC
-// has no weight: it reads back as 0.
+// Skeleton SWC (neuron morphology): `id type x y z radius parent` per line,
+// as NeuroM, MorphIO and navis read it. SWC holds a forest, so the writer
+// keeps a BFS spanning forest (from the lowest-index node of each component,
+// neighbours in increasing order; one root per component) and lists every
+// other edge as a comment `# cycle-edge a b` (SWC ids), which the reader
+// turns back into edges. Lines come in BFS order and ids are 1..n in line
+// order, so ids ascend and every parent precedes its children; the comment
+// `# node-index i1 i2 ...` gives the skeleton's node index of ids 1, 2, ...
+// (the index the JSON, PLY and OBJ outputs and `--labels` use), and the
+// reader restores that order. Type is 3 (dendrite) on every line: positive
+// (MorphIO refuses type <= 0) and never 1 (a soma at each root would be
+// several somata). SWC has no weight: it reads back as 0.
 #include <algorithm>
 #include <cstdint>
 #include <unordered_map>
@@ -55,16 +60,26 @@ std::string SerializeSkeletonSwc(const Skeleton& skeleton) {
       }
     }
   }
+  // The SWC id of node u is its rank in BFS order + 1.
+  std::vector<std::int64_t> id(n);
+  for (std::size_t r = 0; r < n; ++r) id[order[r]] = static_cast<std::int64_t>(r) + 1;
   std::size_t cycle_edges = 0;
   for (bool t : tree_edge) cycle_edges += t ? 0 : 1;
   std::string out = Cat(
       "# ogskel skeleton: ", n, " nodes, ", skeleton.edges.size(), " edges (", cycle_edges,
       " closing cycles, listed as `# cycle-edge a b` below)\n"
-      "# id type x y z radius parent; id = node index + 1; BFS spanning forest\n");
+      "# id type x y z radius parent; BFS spanning forest, one root (parent -1) per component;\n"
+      "# type 3 (dendrite) throughout; node-index: the skeleton's node index of ids 1..n\n"
+      "# node-index");
+  for (std::uint32_t u : order) {
+    out += ' ';
+    AppendInt(&out, u);
+  }
+  out += '\n';
   for (std::uint32_t u : order) {
     const SkeletonNode& node = skeleton.nodes[u];
-    AppendInt(&out, std::int64_t{u} + 1);
-    out += " 0 ";
+    AppendInt(&out, id[u]);
+    out += " 3 ";
     AppendDouble(&out, node.position[0]);
     out += ' ';
     AppendDouble(&out, node.position[1]);
@@ -73,15 +88,16 @@ std::string SerializeSkeletonSwc(const Skeleton& skeleton) {
     out += ' ';
     AppendDouble(&out, node.radius);
     out += ' ';
-    AppendInt(&out, parent[u] < 0 ? -1 : parent[u] + 1);
+    AppendInt(&out, parent[u] < 0 ? -1 : id[static_cast<std::size_t>(parent[u])]);
     out += '\n';
   }
   for (std::size_t k = 0; k < skeleton.edges.size(); ++k) {
     if (tree_edge[k]) continue;
+    const std::int64_t a = id[skeleton.edges[k][0]], b = id[skeleton.edges[k][1]];
     out += "# cycle-edge ";
-    AppendInt(&out, std::int64_t{skeleton.edges[k][0]} + 1);
+    AppendInt(&out, std::min(a, b));
     out += ' ';
-    AppendInt(&out, std::int64_t{skeleton.edges[k][1]} + 1);
+    AppendInt(&out, std::max(a, b));
     out += '\n';
   }
   return out;
@@ -94,6 +110,7 @@ absl::StatusOr<Skeleton> ParseSkeletonSwc(std::string_view bytes, std::string_vi
   };
   std::vector<Row> rows;
   std::vector<std::pair<std::int64_t, std::int64_t>> cycle;
+  std::vector<std::int64_t> node_index;  // `# node-index`, when present
   std::string_view rest = bytes;
   std::size_t line_no = 0;
   while (!rest.empty()) {
@@ -109,6 +126,13 @@ absl::StatusOr<Skeleton> ParseSkeletonSwc(std::string_view bytes, std::string_vi
           return Invalid(name, "line ", line_no, ": expected `# cycle-edge <id> <id>`");
         }
         cycle.emplace_back(a, b);
+      } else if (!w.empty() && w[0] == "node-index") {
+        node_index.resize(w.size() - 1);
+        for (std::size_t k = 1; k < w.size(); ++k) {
+          if (!ParseI64(w[k], &node_index[k - 1]) || node_index[k - 1] < 0) {
+            return Invalid(name, "line ", line_no, ": bad node index ", Quote(w[k]));
+          }
+        }
       }
       continue;
     }
@@ -138,8 +162,9 @@ absl::StatusOr<Skeleton> ParseSkeletonSwc(std::string_view bytes, std::string_vi
     if (rows.size() + 1 >= Skeleton::kNoNode) return Invalid(name, "too many nodes");
     rows.push_back(row);
   }
-  // Node index = id - 1 when the ids are exactly 1..N (as written by ogskel);
-  // otherwise nodes are numbered in increasing id order.
+  // Nodes are numbered in increasing id order; then, when the file has a
+  // `# node-index` permutation of 0..n-1 (ogskel's own), node k-th id goes
+  // to that index instead.
   const std::size_t n = rows.size();
   std::vector<std::int64_t> ids(n);
   for (std::size_t i = 0; i < n; ++i) ids[i] = rows[i].id;
@@ -147,10 +172,25 @@ absl::StatusOr<Skeleton> ParseSkeletonSwc(std::string_view bytes, std::string_vi
   for (std::size_t i = 1; i < n; ++i) {
     if (ids[i] == ids[i - 1]) return Invalid(name, "duplicate SWC id ", ids[i]);
   }
+  std::vector<std::int64_t> place;  // rank in id order -> node index
+  if (!node_index.empty()) {
+    if (node_index.size() != n) {
+      return Invalid(name, "`# node-index` lists ", node_index.size(), " nodes, the file has ", n);
+    }
+    std::vector<bool> used(n, false);
+    for (std::int64_t i : node_index) {
+      if (i >= static_cast<std::int64_t>(n) || used[static_cast<std::size_t>(i)]) {
+        return Invalid(name, "`# node-index` is not a permutation of 0 .. ", n, " - 1");
+      }
+      used[static_cast<std::size_t>(i)] = true;
+    }
+    place = std::move(node_index);
+  }
   auto index_of = [&](std::int64_t id) -> std::int64_t {
     auto it = std::lower_bound(ids.begin(), ids.end(), id);
     if (it == ids.end() || *it != id) return -1;
-    return it - ids.begin();
+    const std::int64_t rank = it - ids.begin();
+    return place.empty() ? rank : place[static_cast<std::size_t>(rank)];
   };
   Skeleton sk;
   sk.nodes.resize(n);

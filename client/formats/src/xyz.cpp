@@ -26,11 +26,15 @@ std::string Lower(std::string_view s) {
 }  // namespace
 
 absl::StatusOr<PointCloud> ParseXyz(std::string_view bytes, std::string_view name,
-                                    CloudFileInfo* info) {
-  PointCloud cloud;
+                                    CloudFileInfo* info, std::uint64_t max_points) {
+  // Text is read in double precision, then made relative to the origin
+  // (local_frame.h) before it becomes float.
+  std::vector<double> xyz;
   // One point per line; a point line has at least 6 bytes ("1 2 3\n").
   std::size_t lines = static_cast<std::size_t>(std::count(bytes.begin(), bytes.end(), '\n')) + 1;
-  ReserveFloats(&cloud.xyz, 3 * std::min(lines, bytes.size() / 6 + 1));
+  std::size_t cap = std::min(lines, bytes.size() / 6 + 1);
+  if (max_points > 0) cap = static_cast<std::size_t>(std::min<std::uint64_t>(cap, max_points));
+  xyz.reserve(3 * cap);
   std::array<std::size_t, 3> col = {0, 1, 2};
   std::size_t last_col = 2;
   bool first_content = true;
@@ -94,14 +98,21 @@ absl::StatusOr<PointCloud> ParseXyz(std::string_view bytes, std::string_view nam
       return Invalid(name, "line ", line_no, ": expected at least ", last_col + 1,
                      " columns (x y z), found ", c);
     }
+    if (max_points > 0 && xyz.size() / 3 == max_points) {
+      return CheckPointLimit(name, max_points + 1, max_points);
+    }
     for (std::size_t a = 0; a < 3; ++a) {
-      float v;
-      if (!ParseFloat(tok[a], &v)) {
+      double v;
+      if (!ParseDouble(tok[a], &v)) {
         return Invalid(name, "line ", line_no, ": ", std::string(1, "xyz"[a]), " is not a number: ", Quote(tok[a]));
       }
-      cloud.xyz.push_back(v);
+      xyz.push_back(v);
     }
   }
+  PointCloud cloud;
+  ReserveFloats(&cloud.xyz, xyz.size());
+  cloud.xyz.resize(xyz.size());
+  cloud.origin = LocalizeDoubles(xyz.data(), xyz.size() / 3, cloud.xyz.data());
   if (info) {
     info->format = CloudFormat::kXyz;
     info->variant = had_header ? "ascii with header" : "ascii";

@@ -1,18 +1,24 @@
 // ogskel/formats/point_cloud_io.h: reading and writing point-cloud files.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "absl/status/statusor.h"
 #include "ogskel/core/point_cloud.h"
+#include "ogskel/formats/local_frame.h"
 
 namespace ogskel::io {
 
-// An owned cloud: interleaved float32 x, y, z.
+// An owned cloud: interleaved float32 x, y, z relative to `origin` (see
+// local_frame.h): point i is origin + (xyz[3i], xyz[3i+1], xyz[3i+2]) in the
+// file's own coordinates. The readers choose the origin (ChooseOrigin) before
+// any value becomes float; it is (0, 0, 0) for a cloud near 0.
 struct PointCloud {
   std::vector<float> xyz;
+  Origin origin{0, 0, 0};
 
   std::size_t size() const { return xyz.size() / 3; }
   PointCloudView view() const { return {xyz.data(), size()}; }
@@ -72,9 +78,19 @@ struct CloudFileInfo {
 // Regular files are memory-mapped (read-only, pre-populated) rather than
 // copied; a 1M-point binary PLY takes a few milliseconds. The file must not
 // be truncated by another process while it is being read.
+//
+// Coordinates: see PointCloud::origin. Double, integer (LAS, scaled) and
+// text coordinates are made relative to the origin in double precision;
+// float32 ones are re-centred only when the cloud lies far from 0.
+//
+// `max_points` > 0 limits the points a file may hold: more is OutOfRange
+// ("NAME: the file holds N points, more than the limit of M"), found from the
+// header (PLY, PCD, LAS) before any point is read, or after M + 1 points of
+// text.
 absl::StatusOr<PointCloud> ReadPointCloud(const std::string& path,
                                           CloudFormat format = CloudFormat::kAuto,
-                                          CloudFileInfo* info = nullptr);
+                                          CloudFileInfo* info = nullptr,
+                                          std::uint64_t max_points = 0);
 
 // ParsePointCloud parses bytes already in memory; `name` is used in error
 // messages ("NAME: problem"). Never crashes or over-reads on arbitrary bytes
@@ -83,7 +99,8 @@ absl::StatusOr<PointCloud> ReadPointCloud(const std::string& path,
 // a small multiple of the input size.
 absl::StatusOr<PointCloud> ParsePointCloud(std::string_view bytes, CloudFormat format,
                                            std::string_view name,
-                                           CloudFileInfo* info = nullptr);
+                                           CloudFileInfo* info = nullptr,
+                                           std::uint64_t max_points = 0);
 
 // Encodings a writer can produce.
 enum class CloudEncoding { kBinary, kAscii, kBinaryBigEndian, kBinaryCompressed };

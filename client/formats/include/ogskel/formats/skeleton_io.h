@@ -23,7 +23,10 @@ enum class SkeletonFormat {
 //        "nodes": [{"id": 0, "position": [x, y, z], "weight": w, "radius": r}, ...],
 //        "edges": [[a, b], ...],
 //        "stats": {"points": ..., "max_points_per_leaf": ..., ... every
-//                  SkeletonStats field under its C++ name ...}}
+//                  SkeletonStats count under its C++ name ...}}
+//       Timings (seconds_*) are not written, so the file is the same byte
+//       for byte for the same cloud and options; the reader still accepts
+//       them.
 //       Non-finite doubles are written as null and read back as NaN. The
 //       reader is strict JSON (RFC 8259), requires format/version/nodes/edges,
 //       checks "id" equals the node's index when present, ignores unknown keys,
@@ -35,15 +38,21 @@ enum class SkeletonFormat {
 //       `l a b` per edge (1-based). The reader also takes polylines
 //       `l a b c`, negative indices and `v/vt` pairs, and ignores other
 //       statements. No weight or radius (read back as 0).
-//  SWC  `id type x y z radius parent`, id = node index + 1, type 0, parent -1
-//       for roots. SWC holds trees only, so the writer keeps a breadth-first
+//  SWC  `id type x y z radius parent`, as NeuroM, MorphIO and navis read
+//       it. SWC holds trees only, so the writer keeps a breadth-first
 //       spanning forest (from the lowest-index node of each component,
-//       neighbours in increasing index order; lines in BFS order, so parents
-//       precede children) and writes each edge not in it (one per independent
-//       cycle) as a comment line `# cycle-edge a b` (SWC ids). The reader
-//       turns those comments back into edges, so ogskel's own SWC round-trips
-//       the whole graph; other tools see only the forest. Foreign SWC files
-//       with other ids are numbered in increasing id order. No weight (0).
+//       neighbours in increasing index order): one root (parent -1) per
+//       component, lines in BFS order, ids 1..n ascending in line order, so
+//       every parent precedes its children. Type 3 (dendrite) on every line
+//       (positive, and no soma: a soma per component would be several
+//       somata). Radius is the node's radius. Each edge not in the forest
+//       (one per independent cycle) is a comment `# cycle-edge a b` (SWC
+//       ids), and `# node-index i1 i2 ...` gives the skeleton's node index
+//       (the JSON/PLY/OBJ order and the `--labels` values) of ids 1, 2, ....
+//       The reader turns those comments back into edges and that order, so
+//       ogskel's own SWC round-trips the whole graph; other tools see only
+//       the forest. Foreign SWC files are numbered in increasing id order.
+//       No weight (0).
 // Edges read back are normalised: each once, a < b, sorted; self-loops and
 // indices beyond the nodes are InvalidArgument naming the file.
 
@@ -70,7 +79,10 @@ absl::StatusOr<Skeleton> ReadSkeleton(const std::string& path,
                                       SkeletonFormat format = SkeletonFormat::kAuto);
 
 // Per-point labels (`--labels FILE`): one node index per line, in point
-// order, -1 for a point that no node absorbed (Skeleton::kNoNode).
+// order, -1 for a point that no node absorbed (Skeleton::kNoNode). Node
+// indices are 0-based, in the order of the JSON "id"s and of the PLY and OBJ
+// vertices; in SWC, node index i is the id at position i of the file's
+// `# node-index` comment (SWC ids are BFS ranks, 1-based).
 absl::Status WritePointLabels(const std::string& path, const Skeleton& skeleton);
 
 }  // namespace ogskel::io

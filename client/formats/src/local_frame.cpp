@@ -1,0 +1,94 @@
+#include "ogskel/formats/local_frame.h"
+
+#include <cmath>
+#include <limits>
+
+#include "common.h"
+
+namespace ogskel::io {
+namespace {
+
+using Box = std::array<double, 3>;
+
+// A cloud is re-centred on an axis when it lies farther from 0 than this
+// many times its extent: there float32 loses more than 2^-24 * 4 = 2.4e-7 of
+// the extent, and the cloud is plainly not near the origin.
+constexpr double kFarFactor = 4;
+
+void Bounds(const double* xyz, std::size_t count, Box* lo, Box* hi) {
+  lo->fill(std::numeric_limits<double>::infinity());
+  hi->fill(-std::numeric_limits<double>::infinity());
+  for (std::size_t i = 0; i < count; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      const double v = xyz[3 * i + a];
+      if (!std::isfinite(v)) continue;
+      (*lo)[a] = std::min((*lo)[a], v);
+      (*hi)[a] = std::max((*hi)[a], v);
+    }
+  }
+}
+
+}  // namespace
+
+Origin ChooseOrigin(const std::array<double, 3>& lo, const std::array<double, 3>& hi) {
+  Origin origin{0, 0, 0};
+  for (int a = 0; a < 3; ++a) {
+    if (!(lo[a] <= hi[a])) continue;  // no finite value on this axis
+    const double centre = lo[a] / 2 + hi[a] / 2;
+    const double extent = hi[a] - lo[a];
+    // Beyond 2^53 whole numbers are not exact (and beyond float's range the
+    // values are not coordinates but garbage the core refuses as inf).
+    if (std::fabs(centre) > kFarFactor * extent && std::fabs(centre) < 0x1p53) {
+      origin[a] = std::nearbyint(centre);
+    }
+  }
+  return origin;
+}
+
+float ToLocal(double value, double origin) { return internal::NarrowToFloat(value - origin); }
+
+double FromLocal(double value, double origin) { return origin == 0 ? value : origin + value; }
+
+void AddOrigin(const Origin& origin, Skeleton* skeleton) {
+  if (origin == Origin{0, 0, 0}) return;
+  for (SkeletonNode& node : skeleton->nodes) {
+    for (int a = 0; a < 3; ++a) node.position[a] = FromLocal(node.position[a], origin[a]);
+  }
+}
+
+Origin LocalizeDoubles(const double* xyz, std::size_t count, float* xyz_out) {
+  Box lo, hi;
+  Bounds(xyz, count, &lo, &hi);
+  const Origin origin = ChooseOrigin(lo, hi);
+  for (std::size_t i = 0; i < 3 * count; ++i) xyz_out[i] = ToLocal(xyz[i], origin[i % 3]);
+  return origin;
+}
+
+Origin LocalizeFloats(float* xyz, std::size_t count) {
+  Box lo, hi;
+  lo.fill(std::numeric_limits<double>::infinity());
+  hi.fill(-std::numeric_limits<double>::infinity());
+  // Float min/max per axis (vectorises); non-finite values skipped.
+  for (int a = 0; a < 3; ++a) {
+    float l = std::numeric_limits<float>::infinity(), h = -l;
+    for (std::size_t i = 0; i < count; ++i) {
+      const float v = xyz[3 * i + a];
+      if (v - v != 0) continue;  // NaN or inf
+      l = std::min(l, v);
+      h = std::max(h, v);
+    }
+    if (l <= h) {
+      lo[a] = l;
+      hi[a] = h;
+    }
+  }
+  const Origin origin = ChooseOrigin(lo, hi);
+  if (origin == Origin{0, 0, 0}) return origin;
+  for (std::size_t i = 0; i < 3 * count; ++i) {
+    const double o = origin[i % 3];
+    if (o != 0) xyz[i] = ToLocal(xyz[i], o);
+  }
+  return origin;
+}
+
+}  // namespace ogskel::io
