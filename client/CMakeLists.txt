@@ -1,5 +1,6 @@
 # Everything outside the core that a user touches: file formats, synthetic
 # scans, the `ogskel` CLI (and, with the service, the gRPC client library).
+add_subdirectory(options)
 add_subdirectory(formats)
 add_subdirectory(synthetic)
 if(OGSKEL_BUILD_SERVICE)

@@ -52,7 +52,7 @@ add_library(ogskel_proto_convert STATIC
   ogskel/v1/status_mapping.cpp)
 target_include_directories(ogskel_proto_convert PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
-target_link_libraries(ogskel_proto_convert PUBLIC ogskel_proto ogskel_core
+target_link_libraries(ogskel_proto_convert PUBLIC ogskel_proto ogskel_core ogskel_options
                       absl::status absl::statusor absl::strings absl::str_format)
 ogskel_warnings(ogskel_proto_convert)
 

@@ -9,13 +9,15 @@ add_library(ogskel_cli_lib STATIC
   render.cpp
   progress.cpp
   remote_args.cpp
+  option_flags.cpp
+  output_plan.cpp
   cmd_skeletonize.cpp
   cmd_render.cpp
   cmd_info.cpp
   cmd_generate.cpp
 )
 target_include_directories(ogskel_cli_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ogskel_cli_lib PUBLIC ogskel_core ogskel_formats ogskel_synthetic
+target_link_libraries(ogskel_cli_lib PUBLIC ogskel_core ogskel_formats ogskel_synthetic ogskel_options
                       absl::status absl::statusor absl::strings absl::str_format ZLIB::ZLIB)
 target_compile_definitions(ogskel_cli_lib PRIVATE OGSKEL_VERSION="${PROJECT_VERSION}")
 ogskel_warnings(ogskel_cli_lib)

@@ -54,7 +54,10 @@ absl::StatusOr<Args> Args::Parse(const std::vector<OptionSpec>& specs,
     std::string shown;
     if (arg[1] == '-') {
       const std::size_t eq = arg.find('=');
-      const std::string name = arg.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
+      std::string name = arg.substr(2, eq == std::string::npos ? std::string::npos : eq - 2);
+      for (char& c : name) {
+        if (c == '_') c = '-';
+      }
       if (eq != std::string::npos) inline_value = arg.substr(eq + 1);
       for (const OptionSpec& s : specs)
         if (s.name == name) spec = &s;
@@ -71,6 +74,10 @@ absl::StatusOr<Args> Args::Parse(const std::vector<OptionSpec>& specs,
     if (spec == nullptr)
       return absl::InvalidArgumentError(absl::StrCat("unknown option '", arg[1] == '-' ? shown : arg, "'"));
     if (!spec->takes_value) {
+      if (spec->inline_value) {
+        if (absl::Status s = set(*spec, inline_value.value_or("true")); !s.ok()) return s;
+        continue;
+      }
       if (inline_value)
         return absl::InvalidArgumentError(absl::StrCat("option '", shown, "' takes no value"));
       if (absl::Status s = set(*spec, ""); !s.ok()) return s;

@@ -1,7 +1,9 @@
 // args.h: a small strict option parser for the ogskel commands.
 //
 // Accepted: `--name value`, `--name=value`, `-x value`, `-xvalue` for options
-// that take a value; `--name`, `-x` for switches; `--` ends the options. Unknown
+// that take a value; `--name`, `-x` for switches (`--name=value` too for
+// switches with inline_value); `--` ends the options. In long names '_' and
+// '-' are the same (`--slab_width` is `--slab-width`). Unknown
 // options, a missing value, a value given to a switch and an option given
 // twice are errors (the caller reports them as usage errors, exit code 2).
 #pragma once
@@ -21,6 +23,10 @@ struct OptionSpec {
   std::string name;      // long name without the dashes, e.g. "output"
   char short_name = 0;   // e.g. 'o'; 0 for none
   bool takes_value = false;
+  // A switch that may also be given a value inline: `--recenter` is "true",
+  // `--recenter=false` is "false" (never the next word, which stays a
+  // positional argument).
+  bool inline_value = false;
 };
 
 class Args {

@@ -1,20 +1,27 @@
 // ogskel skeletonize INPUT... : curve skeletons of point-cloud files.
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
 #include <future>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "commands.h"
 #include "common.h"
 #include "ogskel/core/skeletonize.h"
+#include "ogskel/formats/labelled_cloud.h"
+#include "ogskel/formats/local_frame.h"
 #include "ogskel/formats/point_cloud_io.h"
 #include "ogskel/formats/skeleton_io.h"
+#include "option_flags.h"
+#include "output_plan.h"
 #include "progress.h"
 #include "remote_args.h"
 #ifdef OGSKEL_WITH_SERVICE
@@ -27,189 +34,195 @@ namespace {
 namespace fs = std::filesystem;
 constexpr const char* kCmd = "skeletonize";
 
-const char* ExtensionOf(io::SkeletonFormat format) {
-  switch (format) {
-    case io::SkeletonFormat::kPly: return "ply";
-    case io::SkeletonFormat::kObj: return "obj";
-    case io::SkeletonFormat::kSwc: return "swc";
-    default: return "json";
-  }
-}
-
 std::string Plural(std::uint64_t n, const char* one, const char* many) {
   return absl::StrCat(n, " ", n == 1 ? one : many);
 }
 
+std::string Timings(const SkeletonStats& s) {
+  return absl::StrFormat(
+      "validate %.3f s, octree %.3f s, graph %.3f s, reduce %.3f s, refine %.3f s, total %.3f s",
+      s.seconds_validate, s.seconds_octree, s.seconds_graph, s.seconds_reduce, s.seconds_refine,
+      s.seconds_total);
+}
+
 }  // namespace
 
-const char kSkeletonizeHelp[] =
-    "Usage: ogskel skeletonize INPUT... [-o OUTPUT|DIR] [options]\n"
-    "\n"
-    "Computes the Octree-graph curve skeleton of each INPUT point cloud and writes it.\n"
-    "Default output: INPUT with its extension replaced by .skeleton.json. With several\n"
-    "inputs, -o names a directory (created if missing) that receives\n"
-    "DIR/<stem>.skeleton.<ext> for each input.\n"
-    "\n"
-    "Options:\n"
-    "  -o, --output PATH        output file, or directory (several inputs need one)\n"
-    "  --format F               json, ply, obj or swc (default: from -o's extension, else json)\n"
-    "  --k N                    most points per octree leaf (K); 0 = ceil(sqrt(N)) (default 0)\n"
-    "  --raw                    the paper's plain output: no re-centring or clean-up\n"
-    "  --labels FILE            write each point's node index (one per line, -1 = none);\n"
-    "                           one input only\n"
-    "  --input-format F         auto, ply, xyz, pcd or las (default auto)\n"
-    "  -q, --quiet              no summary line per file\n"
-    "  --server ADDR            run on the ogskel service at ADDR instead of locally:\n"
-    "                           host:port, dns:///name:port or ipv4:a:p,b:p (calls are\n"
-    "                           spread round-robin over the addresses)\n"
-    "  --jobs N                 with --server: inputs in flight at once (default 1)\n"
-    "  --timeout S              with --server: deadline per input, seconds, retries\n"
-    "                           included (default 600)\n"
-    "  -h, --help               show this help\n"
-    "\n"
-    "With --server, the connection's security:\n"
-    OGSKEL_CLI_SECURITY_HELP
-    "\n"
-    "After each file a summary line goes to stderr; a progress bar is shown when stderr\n"
-    "is a terminal and the run takes more than half a second.\n";
+const char* SkeletonizeHelp() {
+  static const std::string help = absl::StrCat(
+      "Usage: ogskel skeletonize INPUT... [-o OUTPUT|DIR] [options]\n"
+      "\n"
+      "Computes the Octree-graph curve skeleton of each INPUT point cloud and writes it.\n"
+      "Default output: INPUT with its extension replaced by .skeleton.json. With several\n"
+      "inputs, -o names a directory (created if missing) that receives\n"
+      "DIR/<stem>.skeleton.<ext> for each input. INPUT - reads standard input (one input\n"
+      "only; the output then defaults to standard output), -o - writes standard output.\n"
+      "Outputs are written to a temporary file beside them and renamed into place, so a\n"
+      "failed write leaves the old file as it was; an output that is an input is refused.\n"
+      "Positions are written in the input's own coordinates: georeferenced clouds (LAS,\n"
+      "double PLY/PCD, text) are computed relative to an origin in double precision.\n"
+      "\n"
+      "Options:\n"
+      "  -o, --output PATH          output file, or directory (several inputs need one)\n"
+      "  --format F                 json, ply, obj or swc (default: from -o's extension, else json)\n"
+      "  --labels FILE              write each point's node index (one per line, -1 = none;\n"
+      "                             0-based, the JSON \"id\"s; in SWC see its `# node-index`\n"
+      "                             line); one input only\n"
+      "  --labels-ply FILE          write the points with their node index (PLY: double x y z,\n"
+      "                             int node; -1 = none), e.g. for CloudCompare; one input only\n"
+      "  --input-format F           auto, ply, xyz, pcd, las, obj, stl or off (default auto)\n"
+      "  --max-points N             refuse inputs of more than N points (default ",
+      kDefaultMaxPoints,
+      ", as\n"
+      "                             ogskel-server's --max-points; 0 = no limit); with --server\n"
+      "                             the server's own limit applies too\n"
+      "  --skip-existing            skip an input whose output file exists (resuming a batch)\n"
+      "  --jobs N                   inputs in flight at once (default 1); an overall progress\n"
+      "                             bar with N > 1\n"
+      "  --timings                  print each run's per-phase times on stderr (never in the\n"
+      "                             output, which stays the same byte for byte)\n"
+      "  -q, --quiet                no summary line per file\n"
+      "  --server ADDR              run on the ogskel service at ADDR instead of locally:\n"
+      "                             host:port, dns:///name:port or ipv4:a:p,b:p (calls are\n"
+      "                             spread round-robin over the addresses)\n"
+      "  --timeout S                with --server: deadline per input, seconds, retries\n"
+      "                             included (default 600)\n"
+      "  -h, --help                 show this help\n"
+      "\n"
+      "The skeletonizer's options (every field of ogskel::SkeletonizeOptions; the same\n"
+      "locally and with --server; '_' works for '-'):\n",
+      CoreOptionHelp(),
+      "\n"
+      "With --server, the connection's security:\n" OGSKEL_CLI_SECURITY_HELP
+      "\n"
+      "After each file a summary line goes to stderr; a progress bar is shown when stderr\n"
+      "is a terminal and the run takes more than half a second.\n");
+  return help.c_str();
+}
 
 int RunSkeletonize(const std::vector<std::string>& argv) {
   Args args;
   int code = 0;
-  std::vector<OptionSpec> specs = {{"output", 'o', true},
-                                   {"format", 0, true},
-                                   {"k", 0, true},
-                                   {"raw", 0, false},
-                                   {"labels", 0, true},
-                                   {"input-format", 0, true},
-                                   {"quiet", 'q', false},
-                                   {"server", 0, true},
-                                   {"jobs", 0, true},
-                                   {"timeout", 0, true}};
+  std::vector<OptionSpec> specs = {{"output", 'o', true},     {"format", 0, true},
+                                   {"labels", 0, true},       {"labels-ply", 0, true},
+                                   {"input-format", 0, true}, {"max-points", 0, true},
+                                   {"skip-existing", 0, false}, {"timings", 0, false},
+                                   {"quiet", 'q', false},     {"server", 0, true},
+                                   {"jobs", 0, true},         {"timeout", 0, true}};
+  for (OptionSpec& spec : CoreOptionSpecs()) specs.push_back(std::move(spec));
   for (OptionSpec& spec : SecuritySpecs()) specs.push_back(std::move(spec));
   if (!ParseCommandLine(kCmd, specs, argv, &args, &code)) return code;
   if (args.Has("help")) {
-    std::fputs(kSkeletonizeHelp, stdout);
+    std::fputs(SkeletonizeHelp(), stdout);
     return kExitOk;
   }
   const std::vector<std::string>& inputs = args.positionals();
   if (inputs.empty()) return UsageError(kCmd, "missing INPUT file");
 
-  SkeletonizeOptions options;
-  auto k = args.GetUint("k", 0, 0, 1ull << 31);
-  if (!k.ok()) return UsageError(kCmd, k.status());
-  options.max_points_per_leaf = static_cast<std::uint32_t>(*k);
-  options.raw = args.Has("raw");
+  absl::StatusOr<SkeletonizeOptions> parsed_options = CoreOptionsFromArgs(args);
+  if (!parsed_options.ok()) return UsageError(kCmd, parsed_options.status());
+  SkeletonizeOptions options = *parsed_options;
   const auto labels = args.Value("labels");
-  options.compute_labels = labels.has_value();
-  if (absl::Status s = ValidateOptions(options); !s.ok()) return UsageError(kCmd, s);
+  const auto labels_ply = args.Value("labels-ply");
+  options.compute_labels = labels.has_value() || labels_ply.has_value();
 
-  std::optional<io::SkeletonFormat> format;
-  if (auto name = args.Value("format")) {
-    auto parsed = io::ParseSkeletonFormat(*name);
-    if (!parsed.ok() || *parsed == io::SkeletonFormat::kAuto)
-      return UsageError(kCmd, absl::StrCat("unknown --format '", *name,
-                                           "' (expected json, ply, obj or swc)"));
-    format = *parsed;
-  }
   io::CloudFormat input_format = io::CloudFormat::kAuto;
   if (auto name = args.Value("input-format")) {
     auto parsed = io::ParseCloudFormat(*name);
     if (!parsed.ok()) return UsageError(kCmd, parsed.status());
     input_format = *parsed;
   }
-
-  // Where each input goes.
-  const auto output = args.Value("output");
-  std::vector<std::string> outputs;
-  std::vector<io::SkeletonFormat> formats;
-  std::error_code ec;
-  const bool to_dir = output && (inputs.size() > 1 || fs::is_directory(*output, ec) ||
-                                 output->back() == '/');
-  if (inputs.size() > 1) {
-    if (!output) return UsageError(kCmd, "several inputs need -o DIR");
-    if (labels) return UsageError(kCmd, "--labels takes one input only");
-  }
-  if (to_dir) {
-    if (fs::exists(*output, ec) && !fs::is_directory(*output, ec))
-      return UsageError(kCmd, absl::StrCat("-o ", *output, ": not a directory (several inputs "
-                                                           "need -o DIR)"));
-    const io::SkeletonFormat f = format.value_or(io::SkeletonFormat::kJson);
-    std::set<std::string> seen;
-    for (const std::string& in : inputs) {
-      const std::string out = (fs::path(*output) / (fs::path(in).stem().string() + ".skeleton." +
-                                                    ExtensionOf(f))).string();
-      if (!seen.insert(out).second)
-        return UsageError(kCmd, absl::StrCat("two inputs would both write ", out));
-      outputs.push_back(out);
-      formats.push_back(f);
-    }
-  } else if (output) {
-    io::SkeletonFormat f;
-    if (format) {
-      f = *format;
-    } else {
-      auto from_path = io::SkeletonFormatFromPath(*output);
-      if (!from_path.ok())
-        return UsageError(kCmd, absl::StrCat("cannot tell the skeleton format of '", *output,
-                                             "' from its extension; use --format json|ply|obj|swc"));
-      f = *from_path;
-    }
-    outputs.push_back(*output);
-    formats.push_back(f);
-  } else {
-    const io::SkeletonFormat f = format.value_or(io::SkeletonFormat::kJson);
-    outputs.push_back(fs::path(inputs[0]).replace_extension(std::string(".skeleton.") + ExtensionOf(f)).string());
-    formats.push_back(f);
-  }
-  if (to_dir && !fs::is_directory(*output, ec)) {
-    fs::create_directories(*output, ec);
-    if (ec) return Failure(absl::StrCat(*output, ": cannot create directory: ", ec.message()));
-  }
+  absl::StatusOr<OutputPlan> plan = PlanOutputs(inputs, args.Value("output"), args.Value("format"),
+                                                labels, labels_ply);
+  if (!plan.ok()) return UsageError(kCmd, plan.status());
+  if (absl::Status s = CreateOutputDirectory(*plan); !s.ok()) return Failure(std::string(s.message()));
 
   const auto server = args.Value("server");
   auto jobs = args.GetUint("jobs", 1, 1, 1024);
   if (!jobs.ok()) return UsageError(kCmd, jobs.status());
   auto timeout = args.GetDouble("timeout", 600, 0.001, 1e7);
   if (!timeout.ok()) return UsageError(kCmd, timeout.status());
-  if (!server && (args.Has("jobs") || args.Has("timeout")))
-    return UsageError(kCmd, "--jobs and --timeout need --server");
+  auto max_points = args.GetUint("max-points", kDefaultMaxPoints, 0, ~std::uint64_t{0});
+  if (!max_points.ok()) return UsageError(kCmd, max_points.status());
+  if (!server && args.Has("timeout")) return UsageError(kCmd, "--timeout needs --server");
   if (!server && HasSecurityOption(args))
     return UsageError(kCmd, "--tls, --tls-* and --auth-token-file need --server");
 
   const bool quiet = args.Has("quiet");
+  const bool timings = args.Has("timings");
+  const bool skip_existing = args.Has("skip-existing");
   const bool terminal = !quiet && ProgressBar::StderrIsTerminal();
+  const bool batch_bar = terminal && *jobs > 1 && inputs.size() > 1;
+  std::mutex mu;  // guards status, stderr lines and the batch bar
   int status = kExitOk;
+  ProgressBar overall(batch_bar, absl::StrCat(inputs.size(), " inputs"));
+  std::size_t done = 0;
 
-  // Finish writes the result of input i (and its labels) and prints the
-  // summary line; the same for local and remote runs.
-  auto finish = [&](std::size_t i, std::size_t points, const absl::StatusOr<Skeleton>& skeleton,
+  // Which inputs to run (--skip-existing leaves out those already written).
+  std::vector<std::size_t> todo;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    if (skip_existing && OutputsExist(*plan, i)) {
+      if (!quiet) std::fprintf(stderr, "%s: skipped, %s exists\n", inputs[i].c_str(), plan->outputs[i].c_str());
+      continue;
+    }
+    todo.push_back(i);
+  }
+
+  auto fail = [&](const std::string& message) {
+    std::lock_guard<std::mutex> lock(mu);
+    status = Failure(message);
+  };
+  auto read = [&](std::size_t i, std::uint64_t limit) -> absl::StatusOr<io::PointCloud> {
+    absl::StatusOr<io::PointCloud> cloud = io::ReadPointCloud(inputs[i], input_format, nullptr, limit);
+    if (!cloud.ok() && cloud.status().code() == absl::StatusCode::kOutOfRange) {
+      return absl::OutOfRangeError(absl::StrCat(
+          cloud.status().message(), server ? " (--max-points, or the server's limit)" : " (--max-points)"));
+    }
+    return cloud;
+  };
+  // Finish writes the result of input i (in the input's coordinates: the
+  // origin is already added back) and its labels, and prints the summary
+  // line; the same for local and remote runs, from any thread.
+  auto finish = [&](std::size_t i, const io::PointCloud& cloud, const absl::StatusOr<Skeleton>& skeleton,
                     double seconds) {
     const std::string& in = inputs[i];
+    auto done_one = [&] {
+      std::lock_guard<std::mutex> lock(mu);
+      overall.UpdateCount(++done, todo.size());
+    };
     if (!skeleton.ok()) {
-      status = Failure(FileError(in, skeleton.status()));
-      return;
+      fail(FileError(in, skeleton.status()));
+      return done_one();
     }
-    if (absl::Status s = io::WriteSkeleton(outputs[i], *skeleton, formats[i]); !s.ok()) {
-      status = Failure(FileError(outputs[i], s));
-      return;
+    if (absl::Status s = io::WriteSkeleton(plan->outputs[i], *skeleton, plan->formats[i]); !s.ok()) {
+      fail(FileError(plan->outputs[i], s));
+      return done_one();
     }
     if (labels) {
       if (absl::Status s = io::WritePointLabels(*labels, *skeleton); !s.ok()) {
-        status = Failure(FileError(*labels, s));
-        return;
+        fail(FileError(*labels, s));
+        return done_one();
+      }
+    }
+    if (labels_ply) {
+      if (absl::Status s = io::WriteLabelledCloud(*labels_ply, cloud, skeleton->point_labels); !s.ok()) {
+        fail(FileError(*labels_ply, s));
+        return done_one();
       }
     }
     if (!quiet) {
       const SkeletonTopology t = ComputeTopology(*skeleton);
-      const std::string line = absl::StrCat(
-          in, ": ", Plural(points, "point", "points"), " -> ",
+      std::string line = absl::StrCat(
+          in, ": ", Plural(cloud.size(), "point", "points"), " -> ",
           Plural(skeleton->nodes.size(), "node", "nodes"), ", ",
           Plural(skeleton->edges.size(), "edge", "edges"), ", ",
           Plural(t.cycles, "cycle", "cycles"), ", ", Plural(t.components, "component", "components"),
-          absl::StrFormat(", %.2f s", seconds), " -> ", outputs[i]);
+          absl::StrFormat(", %.2f s", seconds), " -> ", plan->outputs[i]);
+      if (timings) absl::StrAppend(&line, "\n  ", Timings(skeleton->stats));
+      std::lock_guard<std::mutex> lock(mu);
+      overall.Finish();
       std::fprintf(stderr, "%s\n", line.c_str());
     }
+    done_one();
   };
 
   if (server) {
@@ -218,6 +231,17 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
     ApplySecurityOptions(args, &client_options);
     absl::StatusOr<std::unique_ptr<Client>> client = Client::Create(*server, client_options);
     if (!client.ok()) return UsageError(kCmd, client.status());
+    // The server's --max-points, asked before any file is read, so a cloud
+    // it would refuse is refused from its header. A server that does not
+    // answer now is left to the calls (they retry); the local limit holds.
+    std::uint64_t limit = *max_points;
+    CallOptions info_call;
+    info_call.timeout = std::chrono::milliseconds(
+        std::min<long long>(10000, static_cast<long long>(*timeout * 1000)));
+    if (absl::StatusOr<ServerInfo> info = (*client)->GetServerInfo(info_call);
+        info.ok() && info->max_points > 0) {
+      limit = limit == 0 ? info->max_points : std::min(limit, info->max_points);
+    }
     // Up to --jobs calls in flight over the one channel; results are written
     // in input order.
     struct InFlight {
@@ -236,12 +260,14 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
       const double seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - f.start).count();
       if (f.bar) f.bar->Finish();
-      finish(f.index, f.cloud->size(), skeleton, seconds);
+      finish(f.index, *f.cloud, skeleton, seconds);
     };
-    for (std::size_t i = 0; i < inputs.size(); ++i) {
-      auto cloud = io::ReadPointCloud(inputs[i], input_format);
+    for (std::size_t i : todo) {
+      absl::StatusOr<io::PointCloud> cloud = read(i, limit);
       if (!cloud.ok()) {
-        status = Failure(FileError(inputs[i], cloud.status()));
+        fail(FileError(inputs[i], cloud.status()));
+        std::lock_guard<std::mutex> lock(mu);
+        overall.UpdateCount(++done, todo.size());
         continue;
       }
       InFlight f;
@@ -250,6 +276,7 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
       CallOptions call;
       call.timeout = std::chrono::milliseconds(static_cast<long long>(*timeout * 1000));
       call.client_job_id = fs::path(inputs[i]).filename().string();
+      call.origin = f.cloud->origin;
       if (*jobs == 1 && terminal) {
         f.bar = std::make_unique<ProgressBar>(true, call.client_job_id);
         ProgressBar* bar = f.bar.get();
@@ -261,28 +288,43 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
       if (flight.size() >= *jobs) complete_oldest();
     }
     while (!flight.empty()) complete_oldest();
+    overall.Finish();
     return status;
 #else
     return Failure("--server: this ogskel was built without the service (OGSKEL_BUILD_SERVICE=OFF)");
 #endif
   }
 
-  for (std::size_t i = 0; i < inputs.size(); ++i) {
-    const std::string& in = inputs[i];
-    absl::StatusOr<io::PointCloud> cloud = io::ReadPointCloud(in, input_format);
-    if (!cloud.ok()) {
-      status = Failure(FileError(in, cloud.status()));
-      continue;
+  // Local runs: --jobs threads take the inputs in turn; each run is
+  // single-threaded and deterministic, so the files do not depend on N.
+  std::atomic<std::size_t> next{0};
+  auto worker = [&] {
+    for (std::size_t k = next++; k < todo.size(); k = next++) {
+      const std::size_t i = todo[k];
+      absl::StatusOr<io::PointCloud> cloud = read(i, *max_points);
+      if (!cloud.ok()) {
+        fail(FileError(inputs[i], cloud.status()));
+        std::lock_guard<std::mutex> lock(mu);
+        overall.UpdateCount(++done, todo.size());
+        continue;
+      }
+      ProgressBar bar(terminal && *jobs == 1, fs::path(inputs[i]).filename().string());
+      RunControl control([&bar](Phase phase, double fraction) { bar.Update(phase, fraction); });
+      const auto start = std::chrono::steady_clock::now();
+      absl::StatusOr<Skeleton> skeleton = skeletonize(cloud->view(), options, &control);
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      bar.Finish();
+      if (skeleton.ok()) io::AddOrigin(cloud->origin, &*skeleton);
+      finish(i, *cloud, skeleton, seconds);
     }
-    ProgressBar bar(terminal, fs::path(in).filename().string());
-    RunControl control([&bar](Phase phase, double fraction) { bar.Update(phase, fraction); });
-    const auto start = std::chrono::steady_clock::now();
-    absl::StatusOr<Skeleton> skeleton = skeletonize(cloud->view(), options, &control);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    bar.Finish();
-    finish(i, cloud->size(), skeleton, seconds);
-  }
+  };
+  const std::size_t threads = std::min<std::size_t>(*jobs, std::max<std::size_t>(1, todo.size()));
+  std::vector<std::thread> pool;
+  for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  overall.Finish();
   return status;
 }
 

@@ -28,7 +28,8 @@ extern const char kHealthHelp[];
 extern const char kServerInfoHelp[];
 #endif
 
-extern const char kSkeletonizeHelp[];
+// The skeletonize help lists the core's options from the option table.
+const char* SkeletonizeHelp();
 extern const char kRenderHelp[];
 extern const char kInfoHelp[];
 extern const char kGenerateHelp[];

@@ -1,6 +1,7 @@
 // common.h: exit codes, error reporting and small helpers shared by the commands.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -13,6 +14,11 @@ namespace ogskel::cli {
 constexpr int kExitOk = 0;
 constexpr int kExitFailure = 1;  // a file could not be read/written, a run failed
 constexpr int kExitUsage = 2;    // bad command line
+
+// The most points a local run reads by default (--max-points): the same as
+// ogskel-server's --max-points default, so a cloud the service would refuse
+// is refused locally too (tests/cli checks that the two agree).
+constexpr std::uint64_t kDefaultMaxPoints = 20'000'000;
 
 // Prints "ogskel: <message>\nTry 'ogskel <command> --help'." to stderr and
 // returns kExitUsage. An empty command points at 'ogskel --help'.

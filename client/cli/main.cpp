@@ -1,4 +1,5 @@
 // ogskel: command-line front end of the Octree-graph curve skeletonizer.
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -11,7 +12,7 @@ namespace ogskel::cli {
 
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
-      {"skeletonize", "compute the curve skeleton of point-cloud files", kSkeletonizeHelp,
+      {"skeletonize", "compute the curve skeleton of point-cloud files", SkeletonizeHelp(),
        RunSkeletonize},
       {"render", "draw a cloud (and its skeleton) as a PNG picture", kRenderHelp, RunRender},
       {"info", "show the format, size and bounds of a point-cloud file", kInfoHelp, RunInfo},
@@ -90,4 +91,10 @@ int Main(int argc, char** argv) {
 }  // namespace
 }  // namespace ogskel::cli
 
-int main(int argc, char** argv) { return ogskel::cli::Main(argc, argv); }
+int main(int argc, char** argv) {
+  // A write beyond RLIMIT_FSIZE then fails with EFBIG, and the atomic writer
+  // removes its temporary file, instead of the process being killed with it
+  // left behind.
+  std::signal(SIGXFSZ, SIG_IGN);
+  return ogskel::cli::Main(argc, argv);
+}

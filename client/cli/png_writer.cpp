@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "absl/strings/str_cat.h"
+#include "ogskel/formats/file_io.h"
 
 namespace ogskel::cli {
 namespace {
@@ -65,14 +66,7 @@ std::string EncodePng(const Image& image) {
 }
 
 absl::Status WritePng(const std::string& path, const Image& image) {
-  const std::string bytes = EncodePng(image);
-  std::ofstream file(path, std::ios::binary | std::ios::trunc);
-  if (!file)
-    return absl::UnavailableError(absl::StrCat(path, ": cannot create: ", std::strerror(errno)));
-  file.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  file.close();
-  if (!file) return absl::DataLossError(absl::StrCat(path, ": write failed"));
-  return absl::OkStatus();
+  return io::WriteFileAtomically(path, EncodePng(image));
 }
 
 }  // namespace ogskel::cli

@@ -26,7 +26,8 @@ struct Image {
 // row with filter type 0). Requires rgb.size() == 3 * width * height.
 std::string EncodePng(const Image& image);
 
-// WritePng writes EncodePng(image) to `path`; errors name the file.
+// WritePng writes EncodePng(image) to `path` atomically (io::WriteFileAtomically);
+// errors name the file.
 absl::Status WritePng(const std::string& path, const Image& image);
 
 }  // namespace ogskel::cli

@@ -46,6 +46,23 @@ void ProgressBar::Update(Phase phase, double fraction) {
   std::fflush(out_);
 }
 
+void ProgressBar::UpdateCount(std::size_t done, std::size_t total) {
+  if (!enabled_ || total == 0) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now - start_ < delay_) return;
+  if (drawn_ && done < total && now - last_draw_ < std::chrono::milliseconds(66)) return;
+  last_draw_ = now;
+  drawn_ = true;
+  constexpr int kWidth = 30;
+  const int filled = static_cast<int>(static_cast<double>(done) / static_cast<double>(total) * kWidth);
+  std::string bar(kWidth, ' ');
+  for (int i = 0; i < filled && i < kWidth; ++i) bar[i] = '=';
+  if (filled < kWidth) bar[filled] = '>';
+  const std::string text = absl::StrCat(label_, " [", bar, "] ", done, "/", total, " files");
+  std::fprintf(out_, "\r%s\033[K", text.c_str());
+  std::fflush(out_);
+}
+
 void ProgressBar::Finish() {
   if (!drawn_) return;
   std::fprintf(out_, "\r\033[K");

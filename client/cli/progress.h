@@ -20,6 +20,9 @@ class ProgressBar {
 
   // RunControl's progress callback: redraws at most ~15 times a second.
   void Update(Phase phase, double fraction);
+  // A batch's overall bar: "label [=====>    ] 3/10 files". Same delay and
+  // redraw rate; thread-safe callers serialise it themselves.
+  void UpdateCount(std::size_t done, std::size_t total);
   // Erases the bar if it was drawn.
   void Finish();
   bool drawn() const { return drawn_; }

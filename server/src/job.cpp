@@ -38,6 +38,7 @@ absl::Status Job::Add(const v1::SkeletonizeRequest& request) {
       absl::StatusOr<SkeletonizeOptions> options = v1::ToCoreOptions(o);
       if (!options.ok()) return options.status();
       options_ = *options;
+      origin_ = *v1::OriginOf(o);  // checked by ToCoreOptions
       client_job_id_ = o.client_job_id().substr(0, kMaxClientJobId);
       expected_ = o.expected_points();
       if (expected_ > limits_.max_points) {

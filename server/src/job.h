@@ -3,6 +3,7 @@
 // reactors in service.cpp drive it.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <functional>
@@ -75,6 +76,8 @@ class Job final : public PoolTask {
   const std::string& client_job_id() const { return client_job_id_; }
   bool has_options() const { return has_options_; }
   std::uint64_t points() const { return points_; }
+  // JobOptions.origin: the response's positions get it added back.
+  const std::array<double, 3>& origin() const { return origin_; }
   double seconds_upload() const { return seconds_upload_; }
   double seconds_queued() const { return seconds_queued_; }
   double seconds_run() const { return seconds_run_; }
@@ -96,6 +99,7 @@ class Job final : public PoolTask {
   std::uint64_t messages_ = 0;
   SkeletonizeOptions options_;
   std::string client_job_id_;
+  std::array<double, 3> origin_{0, 0, 0};
   std::uint64_t expected_ = 0;
   std::uint64_t points_ = 0;
   std::vector<float> xyz_;

@@ -185,7 +185,7 @@ class CallCore {
 };
 
 void FillResponse(const Skeleton& skeleton, const Job& job, v1::SkeletonizeResponse* response) {
-  v1::ToProto(skeleton, response);
+  v1::ToProto(skeleton, job.origin(), response);
   response->set_job_id(job.id());
   response->mutable_stats()->set_seconds_upload(job.seconds_upload());
   response->mutable_stats()->set_seconds_queued(job.seconds_queued());

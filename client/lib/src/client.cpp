@@ -248,6 +248,7 @@ class Call : public std::enable_shared_from_this<Call> {
     if (call_.chunk_points == 0) call_.chunk_points = 1;
     options_.set_expected_points(cloud.size);
     options_.set_client_job_id(call_.client_job_id);
+    v1::SetOrigin(call_.origin, &options_);
   }
 
   void Start();

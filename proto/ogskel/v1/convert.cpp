@@ -1,6 +1,7 @@
 #include "ogskel/v1/convert.h"
 
 #include <bit>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 
@@ -8,6 +9,9 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "google/protobuf/descriptor.h"
+#include "google/protobuf/message.h"
+#include "ogskel/options/option_table.h"
 
 namespace ogskel::v1 {
 
@@ -15,23 +19,129 @@ static_assert(std::endian::native == std::endian::little,
               "the wire format is little-endian; add byte swapping for this platform");
 static_assert(sizeof(float) == 4 && std::numeric_limits<float>::is_iec559);
 
-absl::StatusOr<SkeletonizeOptions> ToCoreOptions(const JobOptions& options) {
+namespace {
+
+using google::protobuf::FieldDescriptor;
+using google::protobuf::Reflection;
+
+// The JobOptions field of a table entry; nullptr when the proto lacks it
+// (tests/options checks that none is missing).
+const FieldDescriptor* FieldOf(const options::OptionInfo& info) {
+  const std::string_view name = options::ProtoFieldName(info);
+  return JobOptions::descriptor()->FindFieldByName(std::string(name));
+}
+
+// Enum values are named REDUCTION_<CHOICE> for the choice "<choice>".
+std::string EnumPrefix(const FieldDescriptor* field) {
+  std::string prefix = field->enum_type()->name();
+  for (char& c : prefix) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return prefix + "_";
+}
+
+}  // namespace
+
+absl::StatusOr<SkeletonizeOptions> ToCoreOptions(const JobOptions& message) {
   SkeletonizeOptions out;
-  out.max_points_per_leaf = options.max_points_per_leaf();
-  out.raw = options.raw();
-  out.compute_labels = options.return_labels();
-  if (absl::Status s = ValidateOptions(out); !s.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("JobOptions: ", s.message()));
+  const Reflection* reflection = message.GetReflection();
+  for (const options::OptionInfo& info : options::OptionTable()) {
+    const FieldDescriptor* field = FieldOf(info);
+    if (field == nullptr || !reflection->HasField(message, field)) continue;
+    options::OptionValue value;
+    switch (field->cpp_type()) {
+      case FieldDescriptor::CPPTYPE_BOOL: value = reflection->GetBool(message, field); break;
+      case FieldDescriptor::CPPTYPE_UINT32:
+        value = static_cast<std::int64_t>(reflection->GetUInt32(message, field));
+        break;
+      case FieldDescriptor::CPPTYPE_INT32:
+        value = static_cast<std::int64_t>(reflection->GetInt32(message, field));
+        break;
+      case FieldDescriptor::CPPTYPE_DOUBLE: value = reflection->GetDouble(message, field); break;
+      case FieldDescriptor::CPPTYPE_ENUM: {
+        const int number = reflection->GetEnumValue(message, field);
+        if (number == 0) continue;  // *_UNSPECIFIED: the default
+        const auto* v = field->enum_type()->FindValueByNumber(number);
+        const std::string prefix = EnumPrefix(field);
+        std::string name = v == nullptr ? std::to_string(number) : v->name();
+        if (name.rfind(prefix, 0) == 0) name.erase(0, prefix.size());
+        for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        value = name;
+        break;
+      }
+      default:
+        return absl::InternalError(absl::StrCat("JobOptions.", field->name(), " has a type ",
+                                                "the option table cannot hold"));
+    }
+    if (absl::Status s = options::SetValue(info, value, &out); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("JobOptions.", field->name(), ": ", s.message()));
+    }
+  }
+  if (absl::Status s = options::ValidateNamed(out, [](const options::OptionInfo& info) {
+        return absl::StrCat("JobOptions.", std::string(options::ProtoFieldName(info)));
+      });
+      !s.ok()) {
+    return s;
+  }
+  if (absl::StatusOr<std::array<double, 3>> origin = OriginOf(message); !origin.ok()) {
+    return origin.status();
   }
   return out;
 }
 
 JobOptions ToProtoOptions(const SkeletonizeOptions& options) {
-  JobOptions out;
-  out.set_max_points_per_leaf(options.max_points_per_leaf);
-  out.set_raw(options.raw);
-  out.set_return_labels(options.compute_labels);
-  return out;
+  JobOptions message;
+  const Reflection* reflection = message.GetReflection();
+  for (const options::OptionInfo& info : options::OptionTable()) {
+    const FieldDescriptor* field = FieldOf(info);
+    if (field == nullptr || options::IsDefault(info, options)) continue;
+    const options::OptionValue value = options::GetValue(info, options);
+    switch (field->cpp_type()) {
+      case FieldDescriptor::CPPTYPE_BOOL:
+        reflection->SetBool(&message, field, std::get<bool>(value));
+        break;
+      case FieldDescriptor::CPPTYPE_UINT32:
+        reflection->SetUInt32(&message, field,
+                              static_cast<std::uint32_t>(std::get<std::int64_t>(value)));
+        break;
+      case FieldDescriptor::CPPTYPE_INT32:
+        reflection->SetInt32(&message, field, static_cast<std::int32_t>(std::get<std::int64_t>(value)));
+        break;
+      case FieldDescriptor::CPPTYPE_DOUBLE:
+        reflection->SetDouble(&message, field, std::get<double>(value));
+        break;
+      case FieldDescriptor::CPPTYPE_ENUM: {
+        std::string name = EnumPrefix(field) + std::get<std::string>(value);
+        for (char& c : name) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+        if (const auto* v = field->enum_type()->FindValueByName(name)) {
+          reflection->SetEnum(&message, field, v);
+        }
+        break;
+      }
+      default: break;
+    }
+  }
+  return message;
+}
+
+absl::StatusOr<std::array<double, 3>> OriginOf(const JobOptions& options) {
+  const std::array<double, 3> origin = {options.origin().x(), options.origin().y(),
+                                        options.origin().z()};
+  for (int axis = 0; axis < 3; ++axis) {
+    if (!std::isfinite(origin[axis])) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "JobOptions.origin.%c is %f; the origin must be finite", "xyz"[axis], origin[axis]));
+    }
+  }
+  return origin;
+}
+
+void SetOrigin(const std::array<double, 3>& origin, JobOptions* options) {
+  if (origin == std::array<double, 3>{0, 0, 0}) {
+    options->clear_origin();
+    return;
+  }
+  options->mutable_origin()->set_x(origin[0]);
+  options->mutable_origin()->set_y(origin[1]);
+  options->mutable_origin()->set_z(origin[2]);
 }
 
 void EncodePoints(const float* xyz, std::size_t count, std::string* out) {
@@ -118,6 +228,11 @@ ogskel::SkeletonStats FromProto(const v1::SkeletonStats& o) {
 }
 
 void ToProto(const Skeleton& skeleton, SkeletonizeResponse* r) {
+  ToProto(skeleton, {0, 0, 0}, r);
+}
+
+void ToProto(const Skeleton& skeleton, const std::array<double, 3>& origin,
+             SkeletonizeResponse* r) {
   const int n = static_cast<int>(skeleton.nodes.size());
   r->clear_positions();
   r->clear_weights();
@@ -128,7 +243,10 @@ void ToProto(const Skeleton& skeleton, SkeletonizeResponse* r) {
   r->mutable_weights()->Reserve(n);
   r->mutable_radii()->Reserve(n);
   for (const SkeletonNode& node : skeleton.nodes) {
-    for (double c : node.position) r->add_positions(c);
+    // An axis whose origin is 0 is copied as is (0 + -0.0 would be +0.0).
+    for (int axis = 0; axis < 3; ++axis) {
+      r->add_positions(origin[axis] == 0 ? node.position[axis] : origin[axis] + node.position[axis]);
+    }
     r->add_weights(node.weight);
     r->add_radii(node.radius);
   }

@@ -4,6 +4,7 @@
 // alone. No gRPC here (see status_mapping.h for status codes).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -22,14 +23,22 @@ namespace ogskel::v1 {
 // kBytesPerPoint: a point on the wire is three little-endian float32.
 inline constexpr std::size_t kBytesPerPoint = 12;
 
-// ToCoreOptions maps JobOptions to the core's options (K, raw,
-// return_labels -> compute_labels; everything else keeps the core's default)
-// and validates them: InvalidArgument naming the bad field.
+// ToCoreOptions maps JobOptions to the core's options, field by field as
+// ogskel/options/option_table.h names them (by protobuf reflection: a field
+// that is set overrides the core's default), and validates them the one way
+// (options::ValidateNamed): InvalidArgument naming the field as
+// "JobOptions.<field>". The origin is checked too (finite), see OriginOf.
 absl::StatusOr<SkeletonizeOptions> ToCoreOptions(const JobOptions& options);
 
-// ToProtoOptions is the inverse of ToCoreOptions for the fields JobOptions
-// carries; the client job id and expected point count are left empty.
+// ToProtoOptions is the inverse of ToCoreOptions: it sets the fields whose
+// value differs from the core's default (unset = default on the server too);
+// the client job id, expected point count and origin are left empty.
 JobOptions ToProtoOptions(const SkeletonizeOptions& options);
+
+// The origin of a job's points (JobOptions.origin; (0, 0, 0) when unset) and
+// its inverse. InvalidArgument for a non-finite coordinate.
+absl::StatusOr<std::array<double, 3>> OriginOf(const JobOptions& options);
+void SetOrigin(const std::array<double, 3>& origin, JobOptions* options);
 
 // EncodePoints appends `count` points (interleaved x, y, z) to `out` in the
 // wire format of SkeletonizeRequest.points.
@@ -43,9 +52,12 @@ absl::Status DecodePoints(std::string_view bytes, std::uint64_t first_index,
                           std::vector<float>* xyz);
 
 // ToProto writes `skeleton` into `response` (replacing its nodes, edges,
-// labels and stats; job_id is untouched). Labels are written only when the
-// skeleton has them.
+// labels and stats; job_id is untouched), with `origin` added to every node
+// position (the skeleton of points relative to it). Labels are written only
+// when the skeleton has them.
 void ToProto(const Skeleton& skeleton, SkeletonizeResponse* response);
+void ToProto(const Skeleton& skeleton, const std::array<double, 3>& origin,
+             SkeletonizeResponse* response);
 void ToProto(const ogskel::SkeletonStats& stats, v1::SkeletonStats* out);
 
 // FromProto reads a response back into a Skeleton. InvalidArgument when the

@@ -17,6 +17,7 @@
 // token) is never retried.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -135,6 +136,12 @@ struct CallOptions {
   std::string client_job_id;
   // Overrides ClientOptions::max_attempts for this call when > 0.
   int max_attempts = 0;
+  // The origin the cloud's points are relative to, in the input's own
+  // (e.g. georeferenced) coordinates, double precision: point i is origin +
+  // cloud[i]. Sent as JobOptions.origin; the skeleton comes back in the
+  // input's coordinates (origin added). See ogskel/formats/local_frame.h for
+  // choosing one.
+  std::array<double, 3> origin{0, 0, 0};
 };
 
 // ServerInfo is the service's ServerInfo message (version, limits, load).
@@ -176,9 +183,9 @@ class Client {
   Client& operator=(const Client&) = delete;
 
   // Skeletonize sends `cloud` with `options` to the service and waits for the
-  // skeleton (the same as ogskel::skeletonize would give in process). Only
-  // the options JobOptions carries are sent (max_points_per_leaf, raw,
-  // compute_labels); the server uses its defaults for the others.
+  // skeleton (the same as ogskel::skeletonize would give in process, with
+  // call.origin added to the positions). Every option is sent (those that
+  // differ from the defaults, as JobOptions fields).
   absl::StatusOr<Skeleton> Skeletonize(PointCloudView cloud, const SkeletonizeOptions& options,
                                        const CallOptions& call = {});
 
