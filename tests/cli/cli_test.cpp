@@ -3,6 +3,7 @@
 #include <fstream>
 #include <string>
 
+#include "cli_fixture.h"
 #include "commands.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -19,22 +20,6 @@ using ::testing::StartsWith;
 
 using Result = testing_support::CliResult;
 using testing_support::Slurp;
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::path(::testing::TempDir()) / (std::string("ogskel_cli_") + info->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    if (!HasFailure()) fs::remove_all(dir_);
-  }
-  // Runs `ogskel ARGS` (a shell word list, relative paths are in dir_).
-  Result Run(const std::string& args) { return testing_support::RunCli(dir_, args); }
-  fs::path dir_;
-};
 
 TEST_F(Cli, HelpAndVersion) {
   Result r = Run("--help");
