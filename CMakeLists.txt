@@ -21,6 +21,7 @@ option(OGSKEL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(OGSKEL_TSAN "Build with ThreadSanitizer" OFF)
 option(OGSKEL_WERROR "Treat warnings as errors" OFF)
 option(OGSKEL_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang only)" OFF)
+option(OGSKEL_BUILD_PYTHON "Build the Python package's extension (python/, needs pybind11-dev)" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -83,6 +84,11 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(client)
+# The Python extension loads into an uninstrumented python3: not in the
+# sanitizer or fuzzing builds.
+if(OGSKEL_BUILD_PYTHON AND NOT OGSKEL_SANITIZE AND NOT OGSKEL_TSAN AND NOT OGSKEL_FUZZ)
+  add_subdirectory(python)
+endif()
 
 # Installed package: `find_package(ogskel)` gives ogskel::core and, with the
 # service, ogskel::client (and the proto libraries it links).

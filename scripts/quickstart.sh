@@ -18,10 +18,12 @@ cd "$(dirname "$0")/.."
 PACKAGES=(build-essential cmake ninja-build ccache pkg-config zlib1g-dev python3-grpcio python3-grpc-tools
   libabsl-dev libspdlog-dev libgtest-dev libgmock-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc libssl-dev
-  prometheus-cpp-dev)
-# Only the tests need these (test certificates, the fuzzers, the deploy checks):
+  prometheus-cpp-dev python3-dev pybind11-dev python3-numpy python3-protobuf)
+# Only the tests need these (test certificates, the fuzzers, the deploy checks,
+# pytest and `pip install ./python`):
 # `build` and `demo`, and so the image's build stage, do without them.
-TEST_PACKAGES=(openssl clang libclang-rt-14-dev nodejs)
+TEST_PACKAGES=(openssl clang libclang-rt-14-dev nodejs python3-pytest python3-networkx python3-pip
+  python3-setuptools python3-wheel)
 JOBS="${OGSKEL_JOBS:-$(nproc)}"
 
 log() { printf '\033[1m==> %s\033[0m\n' "$*" >&2; }

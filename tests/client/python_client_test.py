@@ -50,9 +50,16 @@ def generate_stubs(out):
         (protos, "health/v1/health.proto"),
         (ARGS.test_protos, "reflection/v1alpha/reflection.proto"),
     ]
+    # Debian's protoc 3.21 with grpc_python_plugin when there: grpc_tools
+    # bundles protoc 3.5, which predates proto3 `optional` (JobOptions).
+    protoc, plugin = shutil.which("protoc"), shutil.which("grpc_python_plugin")
     for root, proto in jobs:
-        cmd = [sys.executable, "-m", "grpc_tools.protoc", "-I" + root, "--python_out=" + out,
-               "--grpc_python_out=" + out, os.path.join(root, proto)]
+        if protoc and plugin:
+            cmd = [protoc, "--plugin=protoc-gen-grpc_python=" + plugin]
+        else:
+            cmd = [sys.executable, "-m", "grpc_tools.protoc"]
+        cmd += ["-I" + root, "--python_out=" + out, "--grpc_python_out=" + out,
+                os.path.join(root, proto)]
         subprocess.run(cmd, check=True)
     sys.path.insert(0, out)
 
