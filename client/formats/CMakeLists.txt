@@ -7,6 +7,7 @@ add_library(ogskel_formats
   src/xyz.cpp
   src/pcd.cpp
   src/las.cpp
+  src/mesh.cpp
   src/point_cloud_io.cpp
   src/local_frame.cpp
   src/labelled_cloud.cpp

@@ -7,4 +7,5 @@ ogskel_test(formats_tests
     local_frame_test.cpp
     file_io_test.cpp
     swc_rules_test.cpp
+    mesh_test.cpp
   LIBS ogskel_formats ogskel_synthetic ogskel_core)

@@ -87,7 +87,7 @@ function(ogskel_fuzzer name)
 endfunction()
 
 set(cloud_libs ogskel_formats ogskel_core)
-foreach(format ply xyz pcd las)
+foreach(format ply xyz pcd las obj stl off)
   string(TOUPPER ${format} upper)
   string(SUBSTRING ${upper} 0 1 first)
   string(SUBSTRING ${format} 1 -1 rest)

@@ -21,6 +21,13 @@ absl::StatusOr<PointCloud> ParsePcd(std::string_view bytes, std::string_view nam
                                     std::uint64_t max_points);
 absl::StatusOr<PointCloud> ParseLas(std::string_view bytes, std::string_view name, CloudFileInfo* info,
                                     std::uint64_t max_points);
+// Mesh files, their vertices (mesh.cpp).
+absl::StatusOr<PointCloud> ParseObj(std::string_view bytes, std::string_view name, CloudFileInfo* info,
+                                    std::uint64_t max_points);
+absl::StatusOr<PointCloud> ParseStl(std::string_view bytes, std::string_view name, CloudFileInfo* info,
+                                    std::uint64_t max_points);
+absl::StatusOr<PointCloud> ParseOff(std::string_view bytes, std::string_view name, CloudFileInfo* info,
+                                    std::uint64_t max_points);
 
 // OutOfRange "NAME: the file holds N points, more than the limit of M"
 // when max_points > 0 and points > max_points.
@@ -31,7 +38,10 @@ absl::StatusOr<std::string> SerializeXyz(PointCloudView cloud, CloudEncoding enc
 absl::StatusOr<std::string> SerializePcd(PointCloudView cloud, CloudEncoding encoding);
 absl::StatusOr<std::string> SerializeLas(PointCloudView cloud, CloudEncoding encoding);
 
-// Content sniffing: the PCD header's first keyword line.
+// Content sniffing: the PCD header's first keyword line; an OFF keyword
+// line; binary STL's exact size or ascii STL's "solid ... facet".
 bool LooksLikePcd(std::string_view bytes);
+bool LooksLikeOff(std::string_view bytes);
+bool LooksLikeStl(std::string_view bytes);
 
 }  // namespace ogskel::io::internal

@@ -38,7 +38,11 @@ Origin ChooseOrigin(const std::array<double, 3>& lo, const std::array<double, 3>
     const double extent = hi[a] - lo[a];
     // Beyond 2^53 whole numbers are not exact (and beyond float's range the
     // values are not coordinates but garbage the core refuses as inf).
-    if (std::fabs(centre) > kFarFactor * extent && std::fabs(centre) < 0x1p53) {
+    // And at least one unit away: a cloud already re-centred (|centre| <=
+    // 0.5) is never moved again, so reading back a cloud written relative to
+    // its origin gives the same floats.
+    if (std::fabs(centre) > kFarFactor * extent && std::fabs(centre) >= 1 &&
+        std::fabs(centre) < 0x1p53) {
       origin[a] = std::nearbyint(centre);
     }
   }

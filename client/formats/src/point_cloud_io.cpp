@@ -17,6 +17,9 @@ CloudFormat FormatFromExtension(std::string_view path) {
   if (ext == "xyz" || ext == "txt" || ext == "csv" || ext == "pts" || ext == "asc") return CloudFormat::kXyz;
   if (ext == "pcd") return CloudFormat::kPcd;
   if (ext == "las" || ext == "laz") return CloudFormat::kLas;
+  if (ext == "obj") return CloudFormat::kObj;
+  if (ext == "stl") return CloudFormat::kStl;
+  if (ext == "off") return CloudFormat::kOff;
   return CloudFormat::kAuto;
 }
 
@@ -24,6 +27,8 @@ CloudFormat FormatFromContent(std::string_view bytes) {
   if (internal::HasPlyMagic(bytes)) return CloudFormat::kPly;
   if (bytes.substr(0, 4) == "LASF") return CloudFormat::kLas;
   if (internal::LooksLikePcd(bytes)) return CloudFormat::kPcd;
+  if (internal::LooksLikeOff(bytes)) return CloudFormat::kOff;
+  if (internal::LooksLikeStl(bytes)) return CloudFormat::kStl;
   return CloudFormat::kAuto;
 }
 
@@ -45,8 +50,12 @@ absl::StatusOr<CloudFormat> ParseCloudFormat(std::string_view name) {
   if (name == "xyz" || name == "txt" || name == "csv") return CloudFormat::kXyz;
   if (name == "pcd") return CloudFormat::kPcd;
   if (name == "las") return CloudFormat::kLas;
-  return absl::InvalidArgumentError(internal::Cat("unknown point cloud format ", internal::Quote(name),
-                                                 " (expected auto, ply, xyz, txt, csv, pcd or las)"));
+  if (name == "obj") return CloudFormat::kObj;
+  if (name == "stl") return CloudFormat::kStl;
+  if (name == "off") return CloudFormat::kOff;
+  return absl::InvalidArgumentError(internal::Cat(
+      "unknown point cloud format ", internal::Quote(name),
+      " (expected auto, ply, xyz, txt, csv, pcd, las, obj, stl or off)"));
 }
 
 std::string_view CloudFormatName(CloudFormat format) {
@@ -56,6 +65,9 @@ std::string_view CloudFormatName(CloudFormat format) {
     case CloudFormat::kXyz: return "xyz";
     case CloudFormat::kPcd: return "pcd";
     case CloudFormat::kLas: return "las";
+    case CloudFormat::kObj: return "obj";
+    case CloudFormat::kStl: return "stl";
+    case CloudFormat::kOff: return "off";
   }
   return "auto";
 }
@@ -92,6 +104,9 @@ absl::StatusOr<PointCloud> ParsePointCloud(std::string_view bytes, CloudFormat f
     case CloudFormat::kXyz: return internal::ParseXyz(bytes, name, info, max_points);
     case CloudFormat::kPcd: return internal::ParsePcd(bytes, name, info, max_points);
     case CloudFormat::kLas: return internal::ParseLas(bytes, name, info, max_points);
+    case CloudFormat::kObj: return internal::ParseObj(bytes, name, info, max_points);
+    case CloudFormat::kStl: return internal::ParseStl(bytes, name, info, max_points);
+    case CloudFormat::kOff: return internal::ParseOff(bytes, name, info, max_points);
     case CloudFormat::kAuto: break;
   }
   return internal::Invalid(name, "unknown point cloud format");
@@ -114,6 +129,10 @@ absl::StatusOr<std::string> SerializePointCloud(PointCloudView cloud, CloudForma
     case CloudFormat::kXyz: return internal::SerializeXyz(cloud, encoding);
     case CloudFormat::kPcd: return internal::SerializePcd(cloud, encoding);
     case CloudFormat::kLas: return internal::SerializeLas(cloud, encoding);
+    case CloudFormat::kObj:
+    case CloudFormat::kStl:
+    case CloudFormat::kOff:
+      return absl::InvalidArgumentError("OBJ, STL and OFF are read, not written: use ply, xyz, pcd or las");
     case CloudFormat::kAuto: break;
   }
   return absl::InvalidArgumentError("SerializePointCloud needs a concrete format, not auto");

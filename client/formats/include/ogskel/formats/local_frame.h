@@ -20,8 +20,8 @@ using Origin = std::array<double, 3>;
 // ChooseOrigin picks the origin of a cloud from its bounding box, axis by
 // axis: the integer nearest to the box's centre on an axis where the box lies
 // farther from 0 than 4 times its own size (|centre| > 4 * extent; there
-// float32 would lose more than 2.4e-7 of the extent) and |centre| < 2^53, else
-// 0. So a cloud near 0 is left exactly as it is, and a cloud shifted by
+// float32 would lose more than 2.4e-7 of the extent) and 1 <= |centre| < 2^53,
+// else 0. So a cloud near 0 is left exactly as it is, and a cloud shifted by
 // whole units (a projected CRS in metres) gets an origin shifted by the same
 // amount and the same relative points: the same skeleton, shifted.
 Origin ChooseOrigin(const std::array<double, 3>& lo, const std::array<double, 3>& hi);

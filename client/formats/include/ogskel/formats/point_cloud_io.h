@@ -30,6 +30,9 @@ enum class CloudFormat {
   kXyz,   // .xyz/.txt/.csv: whitespace or comma separated, optional header line
   kPcd,   // PCL v0.7: ascii, binary, binary_compressed
   kLas,   // ASPRS LAS 1.0-1.4, uncompressed, any point data format
+  kObj,   // Wavefront OBJ mesh: its vertices (read only)
+  kStl,   // STL mesh, ascii or binary: its vertices, each once (read only)
+  kOff,   // OFF mesh: its vertices (read only)
 };
 
 // What each reader accepts (x, y, z only; everything else is skipped):
@@ -55,13 +58,21 @@ enum class CloudFormat {
 //       offset to point data honoured (VLRs skipped), 1.4's 64-bit point count
 //       used when set; X*scale+offset computed in double. LAZ (compression bit
 //       set in the point format byte) is Unimplemented.
+//  OBJ  `v x y z` lines (colours after them ignored); faces and everything
+//       else ignored.
+//  STL  binary (80-byte header, triangle count, 50 bytes per triangle) or
+//       ascii (`vertex x y z` lines); each distinct vertex once, in order of
+//       first appearance (a mesh repeats it in every triangle).
+//  OFF  "OFF" (or COFF, NOFF), the counts, then one vertex per line; '#'
+//       comments skipped; faces ignored.
 //  kAuto: "ply\n" -> PLY, "LASF" -> LAS, first non-comment line "VERSION ..."
-//       or "FIELDS ..." (or a "# .PCD" comment) -> PCD; otherwise the
-//       extension (.ply .xyz .txt .csv .pts .asc .pcd .las .laz); otherwise
-//       XYZ when the bytes look like text.
+//       or "FIELDS ..." (or a "# .PCD" comment) -> PCD, an "OFF" line -> OFF,
+//       an STL of the exact binary size or "solid ... facet" -> STL;
+//       otherwise the extension (.ply .xyz .txt .csv .pts .asc .pcd .las .laz
+//       .obj .stl .off); otherwise XYZ when the bytes look like text.
 
-// ParseCloudFormat maps "ply", "xyz", "txt", "csv", "pcd", "las", "auto" to a
-// format; InvalidArgument otherwise.
+// ParseCloudFormat maps "ply", "xyz", "txt", "csv", "pcd", "las", "obj",
+// "stl", "off", "auto" to a format; InvalidArgument otherwise.
 absl::StatusOr<CloudFormat> ParseCloudFormat(std::string_view name);
 std::string_view CloudFormatName(CloudFormat format);
 
@@ -105,7 +116,8 @@ absl::StatusOr<PointCloud> ParsePointCloud(std::string_view bytes, CloudFormat f
 // Encodings a writer can produce.
 enum class CloudEncoding { kBinary, kAscii, kBinaryBigEndian, kBinaryCompressed };
 
-// WritePointCloud writes `cloud` in `format` (kAuto: from the extension).
+// WritePointCloud writes `cloud` in `format` (kAuto: from the extension;
+// OBJ, STL and OFF are read only: InvalidArgument).
 // PLY: binary little endian by default (kAscii, kBinaryBigEndian too); PCD:
 // binary (kAscii, kBinaryCompressed too); XYZ: ascii (kBinary means the
 // default and is accepted); LAS: 1.2 point format 0, offset at the centre of
