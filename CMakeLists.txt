@@ -1,5 +1,6 @@
 cmake_minimum_required(VERSION 3.25)
-project(ogskel VERSION 0.1.0 LANGUAGES CXX)
+project(ogskel VERSION 0.1.0 LANGUAGES CXX
+  DESCRIPTION "Curve skeletons of point clouds (Octree-graph), Apache-2.0")
 
 # ogskel: Octree-graph curve skeletons of point clouds (Cao & Xu, CENet 2015).
 # Layers, one target each: ogskel_core (geometry, no I/O), ogskel_formats and
@@ -22,6 +23,11 @@ option(OGSKEL_TSAN "Build with ThreadSanitizer" OFF)
 option(OGSKEL_WERROR "Treat warnings as errors" OFF)
 option(OGSKEL_FUZZ "Build the libFuzzer harnesses in tests/fuzz (clang only)" OFF)
 option(OGSKEL_BUILD_PYTHON "Build the Python package's extension (python/, needs pybind11-dev)" ON)
+
+# BUILD_SHARED_LIBS=ON builds ogskel_core, _formats, _options and _synthetic
+# as shared libraries (the gRPC client stays static); installed programs find
+# them through their RPATH.
+option(BUILD_SHARED_LIBS "Build the core libraries as shared libraries" OFF)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
@@ -67,6 +73,7 @@ endif()
 
 include(cmake/warnings.cmake)
 include(GNUInstallDirs)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 find_package(absl REQUIRED)
 find_package(Threads REQUIRED)
@@ -90,11 +97,21 @@ if(OGSKEL_BUILD_PYTHON AND NOT OGSKEL_SANITIZE AND NOT OGSKEL_TSAN AND NOT OGSKE
   add_subdirectory(python)
 endif()
 
-# Installed package: `find_package(ogskel)` gives ogskel::core and, with the
-# service, ogskel::client (and the proto libraries it links).
+# Installed package. `find_package(ogskel COMPONENTS core)` gives ogskel::core,
+# ogskel::formats, ogskel::options and ogskel::synthetic (Abseil only, no gRPC
+# or protobuf needed: ogskelTargets); the `client` component (the default with
+# the service) adds ogskel::client and the proto libraries it links
+# (ogskelClientTargets). Also a pkg-config file, ogskel.pc, for the core part.
 include(CMakePackageConfigHelpers)
 set(OGSKEL_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ogskel)
 install(EXPORT ogskelTargets NAMESPACE ogskel:: DESTINATION ${OGSKEL_CMAKE_DIR})
+if(OGSKEL_BUILD_SERVICE)
+  install(EXPORT ogskelClientTargets NAMESPACE ogskel:: DESTINATION ${OGSKEL_CMAKE_DIR})
+endif()
+file(RELATIVE_PATH OGSKEL_PC_UP "/p/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/p")
+configure_file(cmake/ogskel.pc.in ${CMAKE_CURRENT_BINARY_DIR}/ogskel.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ogskel.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATAROOTDIR}/doc/ogskel)
 configure_package_config_file(cmake/ogskelConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/ogskelConfig.cmake INSTALL_DESTINATION ${OGSKEL_CMAKE_DIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ogskelConfigVersion.cmake

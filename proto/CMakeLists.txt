@@ -64,7 +64,7 @@ set_target_properties(ogskel_proto_convert PROPERTIES EXPORT_NAME proto_convert)
 foreach(t ogskel_proto ogskel_health_proto ogskel_proto_convert)
   target_include_directories(${t} INTERFACE $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 endforeach()
-install(TARGETS ogskel_proto ogskel_health_proto ogskel_proto_convert EXPORT ogskelTargets
+install(TARGETS ogskel_proto ogskel_health_proto ogskel_proto_convert EXPORT ogskelClientTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/gen/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
   FILES_MATCHING PATTERN "*.pb.h")

@@ -28,3 +28,8 @@ target_include_directories(ogskel_formats
 target_link_libraries(ogskel_formats PUBLIC
   ogskel_core absl::status absl::statusor absl::strings absl::str_format)
 ogskel_warnings(ogskel_formats)
+
+set_target_properties(ogskel_formats PROPERTIES EXPORT_NAME formats)
+install(TARGETS ogskel_formats EXPORT ogskelTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

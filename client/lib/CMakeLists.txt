@@ -12,5 +12,5 @@ target_link_libraries(ogskel_client
 set_target_properties(ogskel_client PROPERTIES EXPORT_NAME client POSITION_INDEPENDENT_CODE ON)
 ogskel_warnings(ogskel_client)
 
-install(TARGETS ogskel_client EXPORT ogskelTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS ogskel_client EXPORT ogskelClientTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -9,3 +9,8 @@ target_include_directories(ogskel_synthetic PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(ogskel_synthetic PUBLIC absl::status absl::statusor absl::strings)
 ogskel_warnings(ogskel_synthetic)
+
+set_target_properties(ogskel_synthetic PROPERTIES EXPORT_NAME synthetic)
+install(TARGETS ogskel_synthetic EXPORT ogskelTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
