@@ -11,8 +11,8 @@ namespace ogskel::cli {
 
 using Rgb = std::array<std::uint8_t, 3>;
 
-// Upper-case letters, digits and common punctuation; lower case is drawn as
-// upper case and anything else as '?'. Glyphs are 5x7 cells on a 6x9 grid,
+// Upper- and lower-case letters, digits and common punctuation; anything
+// else is drawn as '?'. Glyphs are 5x7 cells on a 6x9 grid,
 // magnified by `scale`; (x, y) is the top-left corner.
 void DrawText(Image& image, int x, int y, std::string_view text, int scale, Rgb color);
 int TextWidth(std::string_view text, int scale);

@@ -87,6 +87,21 @@ TEST(Font, WidthAndDrawing) {
   DrawText(img, -100, -100, "CLIPPED", 3, {0, 0, 0});  // off the image: no crash
 }
 
+// File names are drawn as they are: every lower-case letter has a glyph of
+// its own, neither its capital nor the '?' of unknown characters.
+TEST(Font, LowerCaseIsItsOwnGlyph) {
+  auto draw = [](char c) {
+    Image img(8, 9, 255, 255, 255);
+    DrawText(img, 1, 1, std::string(1, c), 1, {0, 0, 0});
+    return img.rgb;
+  };
+  const auto unknown = draw('~');
+  for (char c = 'a'; c <= 'z'; ++c) {
+    EXPECT_NE(draw(c), draw(static_cast<char>(c - 'a' + 'A'))) << c;
+    EXPECT_NE(draw(c), unknown) << c;
+  }
+}
+
 TEST(ProgressBar, FormatsPhaseAndPercent) {
   const std::string s = ProgressBar::Format("a.ply", Phase::kGraph, 0.5, 10);
   EXPECT_THAT(s, HasSubstr("a.ply ["));
