@@ -91,12 +91,14 @@ std::vector<std::string> DashesToUnderscores(int argc, char** argv) {
 
 int main(int argc, char** argv) {
   absl::FlagsUsageConfig config;
-  config.contains_help_flags = [](absl::string_view file) {
-    return absl::StrContains(file, "server/main.cpp");
+  // Flags are listed under the program's name, not the path of the source
+  // file they were compiled from (which --help used to print).
+  config.normalize_filename = [](absl::string_view file) {
+    return std::string(absl::StrContains(file, "server/main.cpp") ? "ogskel-server" : file);
   };
+  config.contains_help_flags = [](absl::string_view file) { return file == "ogskel-server"; };
   config.contains_helpshort_flags = config.contains_help_flags;
   config.version_string = [] { return std::string("ogskel-server ") + ogskel::server::Version() + "\n"; };
-  config.normalize_filename = [](absl::string_view f) { return std::string(f); };
   absl::SetFlagsUsageConfig(config);
   absl::SetProgramUsageMessage(
       "ogskel-server [--flag=value ...]\n\n"

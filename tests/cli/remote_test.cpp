@@ -1,6 +1,7 @@
 // `ogskel skeletonize --server` against a real ogskel-server: every option,
 // the origin and the point limit cross the wire, and remote files equal
 // local ones byte for byte.
+#include <cstdio>
 #include <string>
 
 #include "cli_fixture.h"
@@ -72,6 +73,19 @@ TEST_F(RemoteCli, TheServersPointLimitIsCheckedBeforeTheFileIsRead) {
   EXPECT_THAT(r.err, HasSubstr("tube.ply: the file holds 1000 points, more than the limit of 500 "
                                "(--max-points, or the server's limit)"));
   EXPECT_EQ(server_->LogLines("job").size(), 0u) << "nothing should have been uploaded";
+}
+
+TEST(ServerHelp, ListsTheFlagsWithoutTheBuildPath) {
+  std::string out;
+  FILE* p = ::popen("'" OGSKEL_BIN_DIR "/ogskel-server' --help 2>&1", "r");
+  ASSERT_NE(p, nullptr);
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof(buf), p)) > 0;) out.append(buf, n);
+  ::pclose(p);
+  EXPECT_THAT(out, HasSubstr("--max_points"));
+  EXPECT_THAT(out, HasSubstr("Flags from ogskel-server:"));
+  EXPECT_THAT(out, ::testing::Not(HasSubstr(OGSKEL_SOURCE_DIR)));
+  EXPECT_THAT(out, ::testing::Not(HasSubstr("main.cpp")));
 }
 
 }  // namespace
