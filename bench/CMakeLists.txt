@@ -19,3 +19,9 @@ if(TARGET ogskel_client AND TARGET ogskel_server_lib)
                         ogskel_formats ogskel_synthetic absl::status absl::statusor Threads::Threads)
   ogskel_warnings(service_bench)
 endif()
+
+# File-format operations for before/after timings of the libraries the
+# formats use (JSON, LZF; see RESULTS.md, "Libraries").
+add_executable(formats_bench formats_bench.cpp)
+target_link_libraries(formats_bench PRIVATE ogskel_formats ogskel_core)
+ogskel_warnings(formats_bench)
