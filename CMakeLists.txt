@@ -78,6 +78,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 find_package(absl REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)  # the skeleton JSON (client/formats)
 
 if(OGSKEL_BUILD_SERVICE)
   # The service layers (next milestone) use these; finding them now keeps the

@@ -15,7 +15,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-PACKAGES=(build-essential cmake ninja-build ccache pkg-config zlib1g-dev python3-grpcio python3-grpc-tools
+PACKAGES=(build-essential cmake ninja-build ccache pkg-config zlib1g-dev nlohmann-json3-dev liblzf-dev python3-grpcio python3-grpc-tools
   libabsl-dev libspdlog-dev libgtest-dev libgmock-dev
   libprotobuf-dev protobuf-compiler libgrpc++-dev protobuf-compiler-grpc libssl-dev
   prometheus-cpp-dev python3-dev pybind11-dev python3-numpy python3-protobuf)

@@ -11,7 +11,6 @@ add_library(ogskel_formats
   src/point_cloud_io.cpp
   src/local_frame.cpp
   src/labelled_cloud.cpp
-  src/json.cpp
   src/skeleton_json.cpp
   src/skeleton_ply.cpp
   src/skeleton_obj.cpp
@@ -27,6 +26,10 @@ target_include_directories(ogskel_formats
     ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ogskel_formats PUBLIC
   ogskel_core absl::status absl::statusor absl::strings absl::str_format)
+# nlohmann/json (header only, MIT) reads and writes the skeleton JSON; only its
+# include directory, so the installed package does not depend on it.
+target_include_directories(ogskel_formats SYSTEM PRIVATE
+  $<TARGET_PROPERTY:nlohmann_json::nlohmann_json,INTERFACE_INCLUDE_DIRECTORIES>)
 ogskel_warnings(ogskel_formats)
 
 set_target_properties(ogskel_formats PROPERTIES EXPORT_NAME formats)

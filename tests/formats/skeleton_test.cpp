@@ -176,11 +176,11 @@ TEST(formats_SkeletonJson, Malformed) {
        "{\"points\": -1}}",
        kInvalid, "stats.points"},
       {"{\"format\": \"ogskel-skeleton\", \"format\": \"ogskel-skeleton\"}", kInvalid, "duplicate key"},
-      {"{\"a\": 01}", kInvalid, "leading zero"},
-      {"{\"a\": NaN}", kInvalid, "unexpected character"},
+      {"{\"a\": 01}", kInvalid, "line 1, column 8: syntax error while parsing object - unexpected number literal"},
+      {"{\"a\": NaN}", kInvalid, "invalid literal"},
       {"{\"a\": \"\x01\"}", kInvalid, "control character"},
       {std::string(100, '[') + std::string(100, ']'), kInvalid, "nesting"},
-      {good + "x", kInvalid, "after the JSON value"},
+      {good + "x", kInvalid, "expected end of input"},
       {good.substr(0, good.size() / 2), kInvalid, "invalid JSON"},
   };
   for (const Case& c : cases) {
