@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(ogskel VERSION 0.1.0 LANGUAGES CXX
+project(ogskel VERSION 0.1.0 LANGUAGES C CXX
   DESCRIPTION "Curve skeletons of point clouds (Octree-graph), Apache-2.0")
 
 # ogskel: Octree-graph curve skeletons of point clouds (Cao & Xu, CENet 2015).
@@ -79,6 +79,7 @@ find_package(absl REQUIRED)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)  # the skeleton JSON (client/formats)
+find_package(liblzf 3.6 REQUIRED)          # PCD binary_compressed (client/formats)
 
 if(OGSKEL_BUILD_SERVICE)
   # The service layers (next milestone) use these; finding them now keeps the

@@ -26,6 +26,16 @@ target_include_directories(ogskel_formats
     ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ogskel_formats PUBLIC
   ogskel_core absl::status absl::statusor absl::strings absl::str_format)
+# LZF (PCD binary_compressed): liblzf's own sources from Debian's liblzf-dev
+# (BSD-2-Clause), compiled in as an object library, so the fuzzers see into
+# the decoder and the installed package needs no liblzf.
+add_library(ogskel_lzf OBJECT)
+target_link_libraries(ogskel_lzf PRIVATE liblzf::embed)
+set_target_properties(ogskel_lzf PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_sources(ogskel_formats PRIVATE $<TARGET_OBJECTS:ogskel_lzf>)
+target_include_directories(ogskel_formats SYSTEM PRIVATE
+  $<TARGET_PROPERTY:liblzf::embed,INTERFACE_INCLUDE_DIRECTORIES>)
+
 # nlohmann/json (header only, MIT) reads and writes the skeleton JSON; only its
 # include directory, so the installed package does not depend on it.
 target_include_directories(ogskel_formats SYSTEM PRIVATE
