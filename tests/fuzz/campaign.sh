@@ -12,13 +12,15 @@ src="$(cd "$(dirname "$0")" && pwd)"
 fuzz="$build/tests/fuzz"
 fuzzers=("$@")
 if ((${#fuzzers[@]} == 0)); then
-  fuzzers=(ply_fuzzer xyz_fuzzer pcd_fuzzer las_fuzzer cloud_auto_fuzzer lzf_fuzzer
+  fuzzers=(ply_fuzzer xyz_fuzzer pcd_fuzzer las_fuzzer obj_fuzzer stl_fuzzer off_fuzzer
+           cloud_auto_fuzzer lzf_fuzzer
            skeleton_json_fuzzer skeleton_ply_fuzzer skeleton_obj_fuzzer skeleton_swc_fuzzer
            job_fuzzer response_fuzzer)
 fi
 dict_of() {
   case "$1" in
-    ply_fuzzer | xyz_fuzzer | pcd_fuzzer | las_fuzzer) echo "$src/dict/${1%_fuzzer}.dict" ;;
+    ply_fuzzer | xyz_fuzzer | pcd_fuzzer | las_fuzzer | obj_fuzzer | stl_fuzzer | off_fuzzer)
+      echo "$src/dict/${1%_fuzzer}.dict" ;;
     cloud_auto_fuzzer) echo "$src/dict/cloud.dict" ;;
     skeleton_*_fuzzer) echo "$src/dict/${1%_fuzzer}.dict" ;;
   esac
