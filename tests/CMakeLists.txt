@@ -26,7 +26,7 @@ function(ogskel_test name)
                        PROPERTIES TIMEOUT 600 ${labels})
 endfunction()
 
-foreach(dir core options formats synthetic cli server client replicas deploy fuzz python install)
+foreach(dir core options formats synthetic cli server client replicas deploy fuzz python install readme)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
