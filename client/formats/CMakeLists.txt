@@ -31,6 +31,9 @@ target_link_libraries(ogskel_formats PUBLIC
 # the decoder and the installed package needs no liblzf.
 add_library(ogskel_lzf OBJECT)
 target_link_libraries(ogskel_lzf PRIVATE liblzf::embed)
+# STRICT_ALIGN: byte loads instead of liblzf's unaligned u16 reads on x86,
+# which are undefined behaviour (UBSan stops the fuzzers on them).
+target_compile_definitions(ogskel_lzf PRIVATE STRICT_ALIGN=1)
 set_target_properties(ogskel_lzf PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_sources(ogskel_formats PRIVATE $<TARGET_OBJECTS:ogskel_lzf>)
 target_include_directories(ogskel_formats SYSTEM PRIVATE
