@@ -156,6 +156,20 @@ TEST(formats_LocalFrame, FarFloat32IsRecentredToo) {
   }
 }
 
+// Found by obj_fuzzer: 1.1e40 is a finite double but inf as float32; the
+// double path left it in the bounds (no origin), the float path of the round
+// trip did not (an origin of 6): the same points read back as other floats.
+TEST(formats_LocalFrame, ValuesBeyondFloatRangeAreLeftOutOfTheBoundsLikeInf) {
+  auto text = ParsePointCloud("20 1.1e40 0\n1 6 0\n", CloudFormat::kXyz, "big.xyz");
+  ASSERT_TRUE(text.ok());
+  EXPECT_EQ(text->origin, (Origin{0, 6, 0}));
+  auto ply = SerializePointCloud(text->view(), CloudFormat::kPly);
+  auto back = ParsePointCloud(*ply, CloudFormat::kPly, "back.ply");
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->origin, (Origin{0, 0, 0}));
+  EXPECT_EQ(back->xyz, text->xyz);
+}
+
 TEST(formats_PointLimit, HeadersAreCheckedBeforeThePointsAreRead) {
   // The header claims 179M points but the data is not there: the limit
   // answers first, without reading (or allocating for) any point.

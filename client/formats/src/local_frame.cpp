@@ -21,7 +21,9 @@ void Bounds(const double* xyz, std::size_t count, Box* lo, Box* hi) {
   for (std::size_t i = 0; i < count; ++i) {
     for (int a = 0; a < 3; ++a) {
       const double v = xyz[3 * i + a];
-      if (!std::isfinite(v)) continue;
+      // As float32 sees it: beyond its range a value becomes inf, which the
+      // float path (and the core) leave out too.
+      if (!(std::fabs(v) <= std::numeric_limits<float>::max())) continue;
       (*lo)[a] = std::min((*lo)[a], v);
       (*hi)[a] = std::max((*hi)[a], v);
     }

@@ -40,7 +40,8 @@ void AddOrigin(const Origin& origin, Skeleton* skeleton);
 
 // LocalizeDoubles turns `count` interleaved double x, y, z into float32
 // points relative to ChooseOrigin of their bounds (non-finite values are
-// ignored for the bounds and kept, as NaN or inf, for the core to refuse).
+// ignored for the bounds, and so are values beyond float32's range, which
+// become inf; both are kept, as NaN or inf, for the core to refuse).
 // `xyz_out` receives 3 * count floats.
 Origin LocalizeDoubles(const double* xyz, std::size_t count, float* xyz_out);
 
