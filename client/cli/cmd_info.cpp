@@ -10,7 +10,7 @@
 namespace ogskel::cli {
 
 const char kInfoHelp[] =
-    "Usage: ogskel info CLOUD [--input-format auto|ply|xyz|pcd|las]\n"
+    "Usage: ogskel info CLOUD [--input-format auto|ply|xyz|pcd|las|obj|stl|off]\n"
     "\n"
     "Prints the file's format and variant, the number of points, the bounding box\n"
     "(min, max, extent) and the centroid of the points.\n"
@@ -49,6 +49,7 @@ int RunInfo(const std::vector<std::string>& argv) {
     lo[a] = std::numeric_limits<double>::infinity();
     hi[a] = -lo[a];
   }
+  // Relative to the origin, as read; shown in the file's own coordinates.
   for (std::size_t i = 0; i < n; ++i) {
     const float* p = cloud->xyz.data() + 3 * i;
     if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
@@ -59,6 +60,7 @@ int RunInfo(const std::vector<std::string>& argv) {
       sum[a] += p[a];
     }
   }
+  const io::Origin& o = cloud->origin;
   std::printf("file:      %s\n", path.c_str());
   const std::string_view fmt = io::CloudFormatName(info.format);
   std::printf("format:    %.*s%s%s\n", static_cast<int>(fmt.size()), fmt.data(),
@@ -69,10 +71,16 @@ int RunInfo(const std::vector<std::string>& argv) {
     std::printf("bounds:    none\n");
     return kExitOk;
   }
-  std::printf("min:       %.6g %.6g %.6g\n", lo[0], lo[1], lo[2]);
-  std::printf("max:       %.6g %.6g %.6g\n", hi[0], hi[1], hi[2]);
+  if (o != io::Origin{0, 0, 0}) {
+    std::printf("origin:    %.10g %.10g %.10g (points are read relative to it)\n", o[0], o[1], o[2]);
+  }
+  std::printf("min:       %.10g %.10g %.10g\n", io::FromLocal(lo[0], o[0]), io::FromLocal(lo[1], o[1]),
+              io::FromLocal(lo[2], o[2]));
+  std::printf("max:       %.10g %.10g %.10g\n", io::FromLocal(hi[0], o[0]), io::FromLocal(hi[1], o[1]),
+              io::FromLocal(hi[2], o[2]));
   std::printf("extent:    %.6g %.6g %.6g\n", hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]);
-  std::printf("centroid:  %.6g %.6g %.6g\n", sum[0] / finite, sum[1] / finite, sum[2] / finite);
+  std::printf("centroid:  %.10g %.10g %.10g\n", io::FromLocal(sum[0] / finite, o[0]),
+              io::FromLocal(sum[1] / finite, o[1]), io::FromLocal(sum[2] / finite, o[2]));
   return kExitOk;
 }
 

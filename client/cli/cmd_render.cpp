@@ -24,7 +24,7 @@ const char kRenderHelp[] =
     "  -o, --output FILE   the PNG to write (required)\n"
     "  --size PX           picture width in pixels (default 1800)\n"
     "  --views LIST        comma-separated front,side,top, or all (default all)\n"
-    "  --input-format F    auto, ply, xyz, pcd or las (default auto)\n"
+    "  --input-format F    auto, ply, xyz, pcd, las, obj, stl or off (default auto)\n"
     "  -h, --help          show this help\n";
 
 int RunRender(const std::vector<std::string>& argv) {
@@ -74,6 +74,11 @@ int RunRender(const std::vector<std::string>& argv) {
     if (!read.ok()) return Failure(FileError(pos[1], read.status()));
     skeleton = *std::move(read);
     options.title += " + " + std::filesystem::path(pos[1]).filename().string();
+    // The skeleton is in the file's own coordinates, the points relative to
+    // their origin (georeferenced clouds): draw both in the points' frame.
+    for (SkeletonNode& node : skeleton->nodes) {
+      for (int a = 0; a < 3; ++a) node.position[a] -= cloud->origin[a];
+    }
   }
   const Image image = Render(cloud->view(), skeleton ? &*skeleton : nullptr, options);
   if (absl::Status s = WritePng(*output, image); !s.ok()) return Failure(FileError(*output, s));

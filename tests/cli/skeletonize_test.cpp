@@ -187,6 +187,20 @@ TEST_F(Cli, GeoreferencedCloudGivesTheSameSkeletonShifted) {
   auto labelled = io::ReadPointCloud((dir_ / "utm.ply").string());
   ASSERT_TRUE(labelled.ok());
   EXPECT_EQ(labelled->origin, kUtmShift);
+  // info shows the file's coordinates; render draws the same picture.
+  Result info = Run("info utm.xyz");
+  EXPECT_THAT(info.out, HasSubstr("origin:    500000 5400000 300"));
+  EXPECT_THAT(info.out, HasSubstr("centroid:  500000."));  // 10 digits: to the 0.1 mm
+  EXPECT_THAT(info.out, HasSubstr(" 5400000."));
+  fs::create_directories(dir_ / "a");
+  fs::create_directories(dir_ / "b");
+  fs::copy_file(dir_ / "at0.xyz", dir_ / "a/tree.xyz");
+  fs::copy_file(dir_ / "at0.skeleton.json", dir_ / "a/tree.json");
+  fs::copy_file(dir_ / "utm.xyz", dir_ / "b/tree.xyz");
+  fs::copy_file(dir_ / "utm.skeleton.json", dir_ / "b/tree.json");
+  ASSERT_EQ(Run("render a/tree.xyz a/tree.json -o a.png --size 400").code, 0);
+  ASSERT_EQ(Run("render b/tree.xyz b/tree.json -o b.png --size 400").code, 0);
+  EXPECT_EQ(Read("b.png"), Read("a.png"));
   // The other formats carry the same coordinates, with enough digits.
   for (const char* f : {"ply", "obj", "swc"}) {
     ASSERT_EQ(Run(std::string("skeletonize utm.xyz --quiet --format ") + f).code, 0);
