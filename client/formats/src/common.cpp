@@ -93,7 +93,14 @@ absl::StatusOr<FileBytes> FileBytes::Open(const std::string& path) {
     struct stat st;
     if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 0) {
       std::size_t size = static_cast<std::size_t>(st.st_size);
-      void* m = mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+      // Populated up front (no page-by-page faults: a 1M-point PLY in a few
+      // ms) only up to 256 MiB: a larger file may be refused from its header
+      // (the point limit), and a sparse one claiming 2 GB of points must not
+      // cost 2 GB of page cache before that. Beyond it pages come on demand.
+      constexpr std::size_t kPopulateLimit = std::size_t{256} << 20;
+      const int flags = MAP_PRIVATE | (size <= kPopulateLimit ? MAP_POPULATE : 0);
+      void* m = mmap(nullptr, size, PROT_READ, flags, fd, 0);
+      if (m != MAP_FAILED && size > kPopulateLimit) madvise(m, size, MADV_SEQUENTIAL);
       if (m != MAP_FAILED) {
         close(fd);
         out.map_ = static_cast<const char*>(m);

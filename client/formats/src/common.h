@@ -61,7 +61,7 @@ inline float NarrowToFloat(double d) {
 absl::StatusOr<std::string> ReadFileBytes(const std::string& path);
 
 // A whole file in memory: a read-only private mapping of a regular file
-// (populated up front: no copy and no page-by-page faults), or its bytes read
+// (populated up front up to 256 MiB: no copy and no page-by-page faults), or its bytes read
 // into a string when the file cannot be mapped (pipes, empty files).
 class FileBytes {
  public:

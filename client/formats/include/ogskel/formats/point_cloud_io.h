@@ -86,7 +86,7 @@ struct CloudFileInfo {
 // (NotFound, InvalidArgument for malformed or truncated content, Unimplemented
 // for unsupported variants such as compressed LAZ). Values are converted to
 // float32; non-finite values are kept (the core rejects them with the index).
-// Regular files are memory-mapped (read-only, pre-populated) rather than
+// Regular files are memory-mapped (read-only; pre-populated up to 256 MiB) rather than
 // copied; a 1M-point binary PLY takes a few milliseconds. The file must not
 // be truncated by another process while it is being read.
 //
