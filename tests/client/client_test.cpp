@@ -610,7 +610,8 @@ TEST_F(CliRemote, SkeletonizeRemoteEqualsLocal) {
   EXPECT_THAT(batch.err, HasSubstr("y.ply: 8000 points -> "));
   EXPECT_LT(batch.err.find("x.ply"), batch.err.find("y.ply"));  // input order
 
-  Result usage = Run("skeletonize x.ply --jobs 2");
+  // --jobs works locally too (issue 10); --timeout is the remote call's.
+  Result usage = Run("skeletonize x.ply --timeout 5");
   EXPECT_EQ(usage.code, 2);
   EXPECT_THAT(usage.err, HasSubstr("--server"));
 }
