@@ -1,10 +1,11 @@
 // What ogskel-server really accepts: its flags (from --helpfull of the built
-// binary, section server/main.cpp) and the subset main.cpp reads from the
+// binary, the section of server/main.cpp's flags, which --help names
+// "ogskel-server") and the subset main.cpp reads from the
 // environment (kFlagNames), so manifests cannot set a variable the server ignores.
 import { readRepoFile, run } from "./tools.mjs";
 
 // serverFlags returns the flag names (underscore form) that `ogskel-server
-// --helpfull` lists for server/main.cpp.
+// --helpfull` lists for server/main.cpp (the section "Flags from ogskel-server:").
 export function serverFlags(serverBinary) {
   const r = run(serverBinary, ["--helpfull"]);
   if (r.status !== 0 && r.status !== 1) {
@@ -16,7 +17,7 @@ export function serverFlags(serverBinary) {
   for (const line of text.split("\n")) {
     const section = line.match(/^\s*Flags from (.*):$/);
     if (section) {
-      inMain = /server\/main\.cpp$/.test(section[1]);
+      inMain = section[1] === "ogskel-server";
       continue;
     }
     const flag = inMain && line.match(/^\s+--([a-z0-9_]+) \(/);
