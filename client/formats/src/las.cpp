@@ -93,29 +93,17 @@ absl::StatusOr<PointCloud> ParseLas(std::string_view bytes, std::string_view nam
   PointCloud cloud;
   const std::size_t n = static_cast<std::size_t>(count);
   const char* const first = bytes.data() + data_offset;
-  // The origin comes from the bounds of the integer coordinates (one pass
-  // over them), so each point is X * scale + (offset - origin) in double
-  // precision before it becomes float: georeferenced scans keep their
-  // millimetres.
-  std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};
-  if (n > 0) {
-    std::int32_t imin[3], imax[3];
-    for (int a = 0; a < 3; ++a) imin[a] = imax[a] = LoadLE<std::int32_t>(first + 4 * a);
+  // The origin comes from a first pass over the points (in double
+  // precision), so each point is X * scale + (offset - origin) before it
+  // becomes float: georeferenced scans keep their millimetres.
+  OriginFinder finder;
+  {
     const char* p = first;
     for (std::size_t i = 0; i < n; ++i, p += record) {
-      for (int a = 0; a < 3; ++a) {
-        const std::int32_t v = LoadLE<std::int32_t>(p + 4 * a);
-        imin[a] = std::min(imin[a], v);
-        imax[a] = std::max(imax[a], v);
-      }
-    }
-    for (int a = 0; a < 3; ++a) {
-      const double u = imin[a] * scale[a] + offset[a], v = imax[a] * scale[a] + offset[a];
-      lo[a] = std::min(u, v);
-      hi[a] = std::max(u, v);
+      for (int a = 0; a < 3; ++a) finder.Add(a, LoadLE<std::int32_t>(p + 4 * a) * scale[a] + offset[a]);
     }
   }
-  cloud.origin = ChooseOrigin(lo, hi);
+  cloud.origin = finder.Choose();
   double shift[3];
   for (int a = 0; a < 3; ++a) shift[a] = offset[a] - cloud.origin[a];
   ReserveFloats(&cloud.xyz, 3 * n);

@@ -15,22 +15,15 @@ using Box = std::array<double, 3>;
 // the extent, and the cloud is plainly not near the origin.
 constexpr double kFarFactor = 4;
 
-void Bounds(const double* xyz, std::size_t count, Box* lo, Box* hi) {
-  lo->fill(std::numeric_limits<double>::infinity());
-  hi->fill(-std::numeric_limits<double>::infinity());
-  for (std::size_t i = 0; i < count; ++i) {
-    for (int a = 0; a < 3; ++a) {
-      const double v = xyz[3 * i + a];
-      // As float32 sees it: beyond its range a value becomes inf, which the
-      // float path (and the core) leave out too.
-      if (!(std::fabs(v) <= std::numeric_limits<float>::max())) continue;
-      (*lo)[a] = std::min((*lo)[a], v);
-      (*hi)[a] = std::max((*hi)[a], v);
-    }
-  }
+}  // namespace
+
+void OriginFinder::Add(int axis, double value) {
+  if (!(std::fabs(value) <= std::numeric_limits<float>::max())) return;
+  lo_[axis] = std::min(lo_[axis], value);
+  hi_[axis] = std::max(hi_[axis], value);
 }
 
-}  // namespace
+Origin OriginFinder::Choose() const { return ChooseOrigin(lo_, hi_); }
 
 Origin ChooseOrigin(const std::array<double, 3>& lo, const std::array<double, 3>& hi) {
   Origin origin{0, 0, 0};
@@ -63,9 +56,9 @@ void AddOrigin(const Origin& origin, Skeleton* skeleton) {
 }
 
 Origin LocalizeDoubles(const double* xyz, std::size_t count, float* xyz_out) {
-  Box lo, hi;
-  Bounds(xyz, count, &lo, &hi);
-  const Origin origin = ChooseOrigin(lo, hi);
+  OriginFinder finder;
+  for (std::size_t i = 0; i < 3 * count; ++i) finder.Add(static_cast<int>(i % 3), xyz[i]);
+  const Origin origin = finder.Choose();
   for (std::size_t i = 0; i < 3 * count; ++i) xyz_out[i] = ToLocal(xyz[i], origin[i % 3]);
   return origin;
 }

@@ -26,6 +26,21 @@ using Origin = std::array<double, 3>;
 // amount and the same relative points: the same skeleton, shifted.
 Origin ChooseOrigin(const std::array<double, 3>& lo, const std::array<double, 3>& hi);
 
+// OriginFinder collects a cloud's bounds value by value, as float32 sees
+// them: NaN, inf and values beyond float32's range (which become inf) are
+// left out, on every reading path alike, so a cloud read back from its own
+// float output gets the same origin. Choose() is ChooseOrigin of the bounds.
+class OriginFinder {
+ public:
+  void Add(int axis, double value);
+  Origin Choose() const;
+
+ private:
+  std::array<double, 3> lo_{kEmpty, kEmpty, kEmpty};
+  std::array<double, 3> hi_{-kEmpty, -kEmpty, -kEmpty};
+  static constexpr double kEmpty = __builtin_inf();
+};
+
 // ToLocal is one coordinate made relative to its axis' origin, as float32
 // (out-of-range values become +-inf, NaN stays NaN).
 float ToLocal(double value, double origin);
