@@ -3,8 +3,8 @@
 // the core fails here until the table (and with it the CLI flags and the
 // Python keywords) and the proto follow.
 #include <cstddef>
+#include <algorithm>
 #include <fstream>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -51,14 +51,23 @@ std::vector<std::string> HeaderFieldNames() {
   EXPECT_NE(begin, std::string::npos) << "no struct SkeletonizeOptions in skeletonize.h";
   std::vector<std::string> names;
   std::istringstream body(all.substr(begin, end - begin));
-  const std::regex field(R"(^\s*(?:std::)?[A-Za-z_][\w:]*\s+([a-z_][a-z0-9_]*)\s*(?:=[^=].*)?;)");
   std::string line;
   std::getline(body, line);  // the struct line
+  // A field is `TYPE NAME;` or `TYPE NAME = DEFAULT;` on one line (no
+  // std::regex: GCC 12 warns inside it under -fsanitize, and -Werror).
   while (std::getline(body, line)) {
-    std::smatch m;
     if (line.find("//") != std::string::npos) line = line.substr(0, line.find("//"));
-    if (line.find("enum") != std::string::npos) continue;
-    if (std::regex_search(line, m, field)) names.push_back(m[1]);
+    if (line.find("enum") != std::string::npos || line.find('(') != std::string::npos) continue;
+    const std::size_t semi = line.find(';');
+    if (semi == std::string::npos) continue;
+    std::istringstream words(line.substr(0, std::min(semi, line.find('='))));
+    std::vector<std::string> w;
+    for (std::string word; words >> word;) w.push_back(word);
+    if (w.size() != 2) continue;
+    const std::string& name = w[1];
+    const bool identifier =
+        !name.empty() && name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") == std::string::npos;
+    if (identifier) names.push_back(name);
   }
   return names;
 }
