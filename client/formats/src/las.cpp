@@ -2,6 +2,7 @@
 // first 12 bytes of every record) are read; scale and offset are applied in
 // double precision, then rounded to float. LAZ (the compression bit 0x80 or
 // 0x40 set in the point format byte) is Unimplemented.
+#include <array>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -21,7 +22,7 @@ constexpr std::size_t kHeader14 = 375;
 }  // namespace
 
 absl::StatusOr<PointCloud> ParseLas(std::string_view bytes, std::string_view name,
-                                    CloudFileInfo* info) {
+                                    CloudFileInfo* info, std::uint64_t max_points) {
   if (bytes.substr(0, 4) != "LASF") return Invalid(name, "not a LAS file: it does not start with \"LASF\"");
   if (bytes.size() < kHeader12) {
     return Invalid(name, "LAS header truncated: file has ", bytes.size(), " bytes, a header needs ",
@@ -88,15 +89,30 @@ absl::StatusOr<PointCloud> ParseLas(std::string_view bytes, std::string_view nam
     info->format = CloudFormat::kLas;
     info->variant = Cat("LAS ", major, ".", minor, " format ", format);
   }
+  if (absl::Status s = CheckPointLimit(name, count, max_points); !s.ok()) return s;
   PointCloud cloud;
   const std::size_t n = static_cast<std::size_t>(count);
+  const char* const first = bytes.data() + data_offset;
+  // The origin comes from a first pass over the points (in double
+  // precision), so each point is X * scale + (offset - origin) before it
+  // becomes float: georeferenced scans keep their millimetres.
+  OriginFinder finder;
+  {
+    const char* p = first;
+    for (std::size_t i = 0; i < n; ++i, p += record) {
+      for (int a = 0; a < 3; ++a) finder.Add(a, LoadLE<std::int32_t>(p + 4 * a) * scale[a] + offset[a]);
+    }
+  }
+  cloud.origin = finder.Choose();
+  double shift[3];
+  for (int a = 0; a < 3; ++a) shift[a] = offset[a] - cloud.origin[a];
   ReserveFloats(&cloud.xyz, 3 * n);
   cloud.xyz.resize(3 * n);
-  const char* p = bytes.data() + data_offset;
+  const char* p = first;
   float* dst = cloud.xyz.data();
   for (std::size_t i = 0; i < n; ++i, p += record, dst += 3) {
     for (int a = 0; a < 3; ++a) {
-      dst[a] = NarrowToFloat(LoadLE<std::int32_t>(p + 4 * a) * scale[a] + offset[a]);
+      dst[a] = NarrowToFloat(LoadLE<std::int32_t>(p + 4 * a) * scale[a] + shift[a]);
     }
   }
   return cloud;
