@@ -36,15 +36,14 @@ std::string CoreOptionHelp() {
     std::string flag = options::FlagName(info);
     switch (info.type) {
       case OptionType::kBool: absl::StrAppend(&flag, "[=B]"); break;
-      case OptionType::kEnum: absl::StrAppend(&flag, " NAME"); break;
       case OptionType::kDouble: absl::StrAppend(&flag, " X"); break;
       default: absl::StrAppend(&flag, " N"); break;
     }
-    absl::StrAppend(&out, absl::StrFormat("  %-26s %s (default %s)\n", flag,
+    absl::StrAppend(&out, absl::StrFormat("  %-36s %s (default %s)\n", flag,
                                           std::string(info.doc),
                                           options::FormatValue(info, defaults)));
   }
-  absl::StrAppend(&out, absl::StrFormat("  %-26s %s\n", "--k N", "the same as --max-points-per-leaf"));
+  absl::StrAppend(&out, absl::StrFormat("  %-36s %s\n", "--k N", "the same as --octree-max-points-per-leaf (the paper's K, with --raw)"));
   return out;
 }
 
@@ -54,8 +53,8 @@ absl::StatusOr<SkeletonizeOptions> CoreOptionsFromArgs(const Args& args) {
     if (info.cli_custom) continue;
     std::optional<std::string> text = args.Value(SpecName(info));
     std::string flag = options::FlagName(info);
-    if (info.name == "max_points_per_leaf" && args.Has(kShortK)) {
-      if (text) return absl::InvalidArgumentError("give --k or --max-points-per-leaf, not both");
+    if (info.path == "octree.max_points_per_leaf" && args.Has(kShortK)) {
+      if (text) return absl::InvalidArgumentError("give --k or --octree-max-points-per-leaf, not both");
       text = args.Value(kShortK);
       flag = "--k";
     }
@@ -66,7 +65,7 @@ absl::StatusOr<SkeletonizeOptions> CoreOptionsFromArgs(const Args& args) {
   }
   if (absl::Status s = options::ValidateNamed(
           out, [&](const OptionInfo& info) {
-            if (info.name == "max_points_per_leaf" && args.Has(kShortK)) return std::string("--k");
+            if (info.path == "octree.max_points_per_leaf" && args.Has(kShortK)) return std::string("--k");
             return options::FlagName(info);
           });
       !s.ok()) {

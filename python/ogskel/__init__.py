@@ -2,13 +2,13 @@
 
     import numpy as np, ogskel
     points = ogskel.read_points("tree.ply")          # (N, 3) float64
-    sk = ogskel.skeletonize(points, slab_width=4)     # any SkeletonizeOptions field
+    sk = ogskel.skeletonize(points, reeb_slab_width=4)  # any SkeletonizeOptions field
     sk.nodes, sk.edges, sk.radius, sk.weight, sk.stats
     graph = sk.to_networkx()
     sk.save("tree.swc")
 
     with ogskel.Client("localhost:50051") as client:  # an ogskel-server
-        remote = client.skeletonize(points, timeout=60, slab_width=4)
+        remote = client.skeletonize(points, timeout=60, reeb_slab_width=4)
 
 Points are float32 or float64 (N, 3) arrays. float32 C-contiguous arrays are
 used without a copy; float64 ones (georeferenced coordinates) are made
@@ -29,16 +29,16 @@ from .skeleton import Skeleton
 __version__ = "0.1.0"
 
 #: Every option skeletonize() and Client.skeletonize() take, as the C++
-#: option table describes them: {name: {"type", "doc", "choices", "default"}}.
+#: option table describes them: {name: {"path", "type", "doc", "default"}}.
 OPTIONS = {o["name"]: o for o in _option_table()}
 
 
 def skeletonize(points, **options):
     """Returns the Skeleton of an (N, 3) float32 or float64 array.
 
-    `options` are the fields of ogskel::SkeletonizeOptions by name (see
-    ogskel.OPTIONS): raw=True, max_points_per_leaf=64, reduction="ev_pairs",
-    compute_labels=True (then Skeleton.labels holds each point's node, -1 for
+    `options` are the fields of ogskel::SkeletonizeOptions by their flat name
+    (the path with '_' for '.', see ogskel.OPTIONS): raw=True,
+    octree_max_points_per_leaf=64, reeb_slab_width=4, compute_labels=True (then Skeleton.labels holds each point's node, -1 for
     none), ... The GIL is released while the core runs.
     """
     if not isinstance(points, np.ndarray):

@@ -275,22 +275,19 @@ PYBIND11_MODULE(_ogskel, m) {
             case options::OptionType::kUint32:
             case options::OptionType::kInt: type = "int"; break;
             case options::OptionType::kDouble: type = "float"; break;
-            case options::OptionType::kEnum: type = "str"; break;
           }
-          py::list choices;
-          for (std::string_view c : info.choices) choices.append(std::string(c));
           py::dict d;
           d["name"] = std::string(info.name);
           d["type"] = type;
           d["doc"] = std::string(info.doc);
-          d["choices"] = choices;
+          d["path"] = std::string(info.path);
           d["proto_name"] = std::string(options::ProtoFieldName(info));
           d["default"] = options::FormatValue(info, defaults);
           out.append(d);
         }
         return out;
       },
-      "Every SkeletonizeOptions field: name, type, doc, choices, proto_name, default (as text).");
+      "Every SkeletonizeOptions field: name, path, type, doc, proto_name, default (as text).");
 
   m.def(
       "read_points",

@@ -39,22 +39,33 @@ constexpr std::size_t FieldCount() {
   }
 }
 
-// The field names declared in `struct SkeletonizeOptions { ... };` of the
-// core's header, in order.
-std::vector<std::string> HeaderFieldNames() {
-  std::ifstream in(OGSKEL_SOURCE_DIR "/core/include/ogskel/core/skeletonize.h");
-  std::stringstream text;
-  text << in.rdbuf();
-  const std::string all = text.str();
-  const std::size_t begin = all.find("struct SkeletonizeOptions {");
+std::string ReadCoreHeaders() {
+  std::string all;
+  for (const char* name : {"skeletonize.h", "octree.h", "octree_graph.h", "working_points.h",
+                           "neighbor_graph.h", "reeb_graph.h", "reeb_cleanup.h", "embedding.h"}) {
+    std::ifstream in(std::string(OGSKEL_SOURCE_DIR "/core/include/ogskel/core/") + name);
+    std::stringstream text;
+    text << in.rdbuf();
+    all += text.str();
+  }
+  return all;
+}
+
+// The paths of the fields of `struct NAME { ... };` in the core's headers, in
+// order, descending into fields whose type is another struct of the headers
+// ("reeb.slab_width"). A field is `TYPE NAME;` or `TYPE NAME = DEFAULT;` on
+// one line (no std::regex: GCC 12 warns inside it under -fsanitize, and
+// -Werror).
+std::vector<std::string> HeaderFieldPaths(const std::string& all, const std::string& name,
+                                          const std::string& prefix) {
+  const std::size_t begin = all.find("struct " + name + " {");
+  EXPECT_NE(begin, std::string::npos) << "no struct " << name << " in the core's headers";
+  if (begin == std::string::npos) return {};
   const std::size_t end = all.find("\n};", begin);
-  EXPECT_NE(begin, std::string::npos) << "no struct SkeletonizeOptions in skeletonize.h";
-  std::vector<std::string> names;
+  std::vector<std::string> paths;
   std::istringstream body(all.substr(begin, end - begin));
   std::string line;
   std::getline(body, line);  // the struct line
-  // A field is `TYPE NAME;` or `TYPE NAME = DEFAULT;` on one line (no
-  // std::regex: GCC 12 warns inside it under -fsanitize, and -Werror).
   while (std::getline(body, line)) {
     if (line.find("//") != std::string::npos) line = line.substr(0, line.find("//"));
     if (line.find("enum") != std::string::npos || line.find('(') != std::string::npos) continue;
@@ -64,43 +75,71 @@ std::vector<std::string> HeaderFieldNames() {
     std::vector<std::string> w;
     for (std::string word; words >> word;) w.push_back(word);
     if (w.size() != 2) continue;
-    const std::string& name = w[1];
+    const std::string& field = w[1];
     const bool identifier =
-        !name.empty() && name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") == std::string::npos;
-    if (identifier) names.push_back(name);
+        !field.empty() && field.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789_") == std::string::npos;
+    if (!identifier) continue;
+    if (all.find("struct " + w[0] + " {") != std::string::npos) {
+      for (std::string& sub : HeaderFieldPaths(all, w[0], prefix + field + ".")) paths.push_back(std::move(sub));
+    } else {
+      paths.push_back(prefix + field);
+    }
   }
-  return names;
+  return paths;
 }
 
 TEST(OptionTable, HasEveryFieldOfSkeletonizeOptionsInOrder) {
-  const std::vector<std::string> fields = HeaderFieldNames();
+  const std::vector<std::string> fields = HeaderFieldPaths(ReadCoreHeaders(), "SkeletonizeOptions", "");
   std::vector<std::string> table;
-  for (const OptionInfo& info : OptionTable()) table.emplace_back(info.name);
+  for (const OptionInfo& info : OptionTable()) {
+    table.emplace_back(info.path);
+    std::string flat(info.path);
+    std::replace(flat.begin(), flat.end(), '.', '_');
+    EXPECT_EQ(info.name, flat) << "the flat name of " << info.path;
+  }
   EXPECT_EQ(table, fields)
-      << "client/options/src/option_table.cpp must list every field of SkeletonizeOptions "
-         "(core/include/ogskel/core/skeletonize.h), in declaration order: add, rename or "
+      << "client/options/src/option_table.cpp must list every field of SkeletonizeOptions and of "
+         "its stage structs (core/include/ogskel/core/*.h), in declaration order: add, rename or "
          "remove the entry, and the JobOptions field in proto/ogskel/v1/skeletonizer.proto";
-  // The parse of the header and the compiler agree on the count.
-  EXPECT_EQ(FieldCount<SkeletonizeOptions>(), OptionTable().size())
-      << "SkeletonizeOptions has " << FieldCount<SkeletonizeOptions>() << " fields, the table "
-      << OptionTable().size();
+  // The parse of the headers and the compiler agree on the counts.
+  const std::size_t count = FieldCount<SkeletonizeOptions>() - 10 + FieldCount<OctreeOptions>() +
+                            FieldCount<GraphOptions>() + FieldCount<SamplingOptions>() +
+                            FieldCount<NeighborGraphOptions>() + FieldCount<ReebGraphOptions>() +
+                            FieldCount<KissOptions>() + FieldCount<LoopOptions>() +
+                            FieldCount<BridgeOptions>() + FieldCount<SpurOptions>() +
+                            FieldCount<EmbeddingOptions>();
+  EXPECT_EQ(count, OptionTable().size()) << "the structs have " << count << " fields, the table "
+                                         << OptionTable().size();
+}
+
+// A valid value other than the default, for every option.
+std::string OtherValue(const OptionInfo& info) {
+  const std::string d = FormatValue(info, SkeletonizeOptions{});
+  switch (info.type) {
+    case OptionType::kBool: return d == "true" ? "false" : "true";
+    case OptionType::kUint32:
+    case OptionType::kInt: return d == "0" ? "1" : std::to_string(std::stoll(d) - 1);
+    case OptionType::kDouble: {
+      const double v = std::stod(d);
+      return FormatValue(info, [&] {
+        SkeletonizeOptions o;
+        EXPECT_TRUE(SetValue(info, v == 0 ? 0.5 : 0.8 * v, &o).ok());
+        return o;
+      }());
+    }
+  }
+  return d;
 }
 
 TEST(OptionTable, EveryEntryReadsAndWritesItsOwnField) {
   for (const OptionInfo& info : OptionTable()) {
     SkeletonizeOptions o;
     EXPECT_TRUE(IsDefault(info, o)) << info.name;
-    std::string text;
-    switch (info.type) {
-      case OptionType::kBool: text = FormatValue(info, o) == "true" ? "false" : "true"; break;
-      case OptionType::kUint32:
-      case OptionType::kInt: text = FormatValue(info, o) == "7" ? "8" : "7"; break;
-      case OptionType::kDouble: text = "0.375"; break;
-      case OptionType::kEnum: text = std::string(info.choices.back()); break;
-    }
+    const std::string text = OtherValue(info);
     ASSERT_TRUE(SetFromText(info, text, &o).ok()) << info.name;
     EXPECT_EQ(FormatValue(info, o), text) << info.name;
     EXPECT_FALSE(IsDefault(info, o)) << info.name;
+    EXPECT_TRUE(ValidateOptions(o).ok()) << info.name << " = " << text << ": " << ValidateOptions(o);
     // Only this field changed.
     for (const OptionInfo& other : OptionTable()) {
       if (&other != &info) {
@@ -112,37 +151,35 @@ TEST(OptionTable, EveryEntryReadsAndWritesItsOwnField) {
 
 TEST(OptionTable, TypesAreChecked) {
   SkeletonizeOptions o;
-  const OptionInfo* k = FindOption("max-points-per-leaf");
+  const OptionInfo* k = FindOption("octree-max-points-per-leaf");
   ASSERT_NE(k, nullptr);
-  EXPECT_EQ(k, FindOption("max_points_per_leaf"));
+  EXPECT_EQ(k, FindOption("octree_max_points_per_leaf"));
+  EXPECT_EQ(k, FindOption("octree.max_points_per_leaf"));
   EXPECT_EQ(FindOption("no_such_option"), nullptr);
   EXPECT_THAT(Msg(SetFromText(*k, "abc", &o)), HasSubstr("expected a whole number"));
   EXPECT_THAT(Msg(SetFromText(*k, "-1", &o)), HasSubstr("does not fit"));
   EXPECT_THAT(Msg(SetValue(*k, 2.5, &o)), HasSubstr("whole number"));
   EXPECT_TRUE(SetValue(*k, 64.0, &o).ok());
-  EXPECT_EQ(o.max_points_per_leaf, 64u);
+  EXPECT_EQ(o.octree.max_points_per_leaf, 64u);
   const OptionInfo* raw = FindOption("raw");
   EXPECT_THAT(Msg(SetFromText(*raw, "yes", &o)), HasSubstr("true or false"));
   EXPECT_THAT(Msg(SetValue(*raw, std::int64_t{1}, &o)), HasSubstr("true or false"));
-  const OptionInfo* reduction = FindOption("reduction");
-  EXPECT_THAT(Msg(SetFromText(*reduction, "slabs", &o)),
-              HasSubstr("expected one of geodesic_slabs, ev_pairs"));
-  ASSERT_TRUE(SetFromText(*reduction, "ev_pairs", &o).ok());
-  EXPECT_EQ(o.reduction, SkeletonizeOptions::Reduction::kEVPairs);
-  const OptionInfo* slab = FindOption("slab_width");
+  const OptionInfo* slab = FindOption("reeb_slab_width");
   EXPECT_THAT(Msg(SetFromText(*slab, "nan", &o)), HasSubstr("expected a number"));
+  ASSERT_TRUE(SetFromText(*slab, "4.5", &o).ok());
+  EXPECT_EQ(o.reeb.slab_width, 4.5);
 }
 
 TEST(OptionTable, ValidationNamesTheOptionTheWayTheCallerDoes) {
   SkeletonizeOptions o;
-  o.slab_width = 0.1;
+  o.reeb.slab_width = 0.1;
   absl::Status s = ValidateNamed(o, [](const OptionInfo& info) { return FlagName(info); });
   EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(Msg(s), "--slab-width: slab_width must be in [0.25, 100], got 0.1");
+  EXPECT_EQ(Msg(s), "--reeb-slab-width: reeb.slab_width must be in [1, 100], got 0.1");
   o = {};
-  o.local_slab_width = -1;  // not taken for slab_width, whose name is its suffix
+  o.spurs.min_reach = -1;
   s = ValidateNamed(o, [](const OptionInfo& info) { return std::string(info.name) + "!"; });
-  EXPECT_THAT(Msg(s), ::testing::StartsWith("local_slab_width!: local_slab_width must"));
+  EXPECT_THAT(Msg(s), ::testing::StartsWith("spurs_min_reach!: spurs.min_reach must"));
   EXPECT_TRUE(ValidateNamed({}, [](const OptionInfo&) { return std::string(); }).ok());
 }
 
@@ -164,10 +201,6 @@ TEST(OptionTableProto, EveryOptionIsAJobOptionsFieldAndNoFieldIsLeftOver) {
       case OptionType::kUint32: EXPECT_EQ(type, FieldDescriptor::CPPTYPE_UINT32) << info.name; break;
       case OptionType::kInt: EXPECT_EQ(type, FieldDescriptor::CPPTYPE_INT32) << info.name; break;
       case OptionType::kDouble: EXPECT_EQ(type, FieldDescriptor::CPPTYPE_DOUBLE) << info.name; break;
-      case OptionType::kEnum:
-        ASSERT_EQ(type, FieldDescriptor::CPPTYPE_ENUM) << info.name;
-        EXPECT_EQ(field->enum_type()->value_count(), static_cast<int>(info.choices.size()) + 1);
-        break;
     }
     covered.insert(field->name());
   }
@@ -180,15 +213,7 @@ TEST(OptionTableProto, EveryOptionIsAJobOptionsFieldAndNoFieldIsLeftOver) {
 TEST(OptionTableProto, EveryOptionCrossesTheWire) {
   for (const OptionInfo& info : OptionTable()) {
     SkeletonizeOptions o;
-    std::string text;
-    switch (info.type) {
-      case OptionType::kBool: text = FormatValue(info, o) == "true" ? "false" : "true"; break;
-      case OptionType::kUint32:
-      case OptionType::kInt: text = "9"; break;
-      case OptionType::kDouble: text = "0.5"; break;
-      case OptionType::kEnum: text = std::string(info.choices.back()); break;
-    }
-    ASSERT_TRUE(SetFromText(info, text, &o).ok());
+    ASSERT_TRUE(SetFromText(info, OtherValue(info), &o).ok());
     const v1::JobOptions message = v1::ToProtoOptions(o);
     EXPECT_EQ(message.ByteSizeLong() > 0, true) << info.name << " was not sent";
     absl::StatusOr<SkeletonizeOptions> back = v1::ToCoreOptions(message);
@@ -206,14 +231,14 @@ TEST(OptionTableProto, EveryOptionCrossesTheWire) {
 
 TEST(OptionTableProto, OutOfRangeFieldsAreNamed) {
   v1::JobOptions message;
-  message.set_slab_width(0.1);
+  message.set_reeb_slab_width(0.1);
   EXPECT_EQ(Msg(v1::ToCoreOptions(message).status()),
-            "JobOptions.slab_width: slab_width must be in [0.25, 100], got 0.1");
+            "JobOptions.reeb_slab_width: reeb.slab_width must be in [1, 100], got 0.1");
   message = {};
   message.set_return_labels(true);
-  message.set_max_depth(99);
+  message.set_octree_max_depth(99);
   EXPECT_THAT(Msg(v1::ToCoreOptions(message).status()),
-              ::testing::StartsWith("JobOptions.max_depth: max_depth must be 1 .."));
+              ::testing::StartsWith("JobOptions.octree_max_depth: octree.max_depth must be 1 .."));
   message = {};
   message.mutable_origin()->set_y(std::numeric_limits<double>::quiet_NaN());
   EXPECT_THAT(Msg(v1::ToCoreOptions(message).status()), HasSubstr("JobOptions.origin.y"));

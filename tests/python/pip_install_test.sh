@@ -16,7 +16,7 @@ PYTHONPATH="$tmp/site" /usr/bin/python3 - <<'PY'
 import numpy as np
 import ogskel
 from ogskel.v1 import skeletonizer_pb2
-assert "slab_width" in skeletonizer_pb2.JobOptions.DESCRIPTOR.fields_by_name
+assert "reeb_slab_width" in skeletonizer_pb2.JobOptions.DESCRIPTOR.fields_by_name
 t = np.linspace(0, 10, 3000)
 pts = np.stack([np.cos(t * 40) * 0.5, np.sin(t * 40) * 0.5, t], 1)
 sk = ogskel.skeletonize(pts)

@@ -12,20 +12,39 @@ from conftest import SOURCE_DIR, tree_cloud
 UTM = np.array([500000.0, 5400000.0, 300.0])
 
 
-def header_fields():
-    """The field names of SkeletonizeOptions in the core's header, in order."""
-    text = open(os.path.join(SOURCE_DIR, "core/include/ogskel/core/skeletonize.h")).read()
-    body = text[text.index("struct SkeletonizeOptions {"):]
+def _struct_fields(text, name, prefix):
+    body = text[text.index("struct %s {" % name):]
     body = body[:body.index("\n};")]
     names = []
     for line in body.splitlines()[1:]:
         line = line.split("//")[0]
-        if "enum" in line:
+        if "enum" in line or "(" in line:
             continue
-        m = re.match(r"\s*(?:std::)?[A-Za-z_][\w:]*\s+([a-z_][a-z0-9_]*)\s*(?:=[^=].*)?;", line)
-        if m:
-            names.append(m.group(1))
+        m = re.match(r"\s*(?:std::)?([A-Za-z_][\w:]*)\s+([a-z_][a-z0-9_]*)\s*(?:=[^=].*)?;", line)
+        if not m:
+            continue
+        if "struct %s {" % m.group(1) in text:
+            names += _struct_fields(text, m.group(1), prefix + m.group(2) + "_")
+        else:
+            names.append(prefix + m.group(2))
     return names
+
+
+def header_fields():
+    """The flat names of SkeletonizeOptions' fields and its stage structs' (path with '_' for '.')."""
+    core = os.path.join(SOURCE_DIR, "core/include/ogskel/core")
+    text = "".join(open(os.path.join(core, f)).read() for f in sorted(os.listdir(core)))
+    return _struct_fields(text, "SkeletonizeOptions", "")
+
+
+def other_value(info):
+    """A valid value other than the default."""
+    d = info["default"]
+    if info["type"] == "bool":
+        return d != "true"
+    if info["type"] == "int":
+        return int(d) - 1 if int(d) > 0 else 1
+    return 0.8 * float(d) if float(d) != 0 else 0.5
 
 
 def test_every_core_option_is_a_keyword():
@@ -35,9 +54,7 @@ def test_every_core_option_is_a_keyword():
 @pytest.mark.parametrize("name", list(ogskel.OPTIONS))
 def test_each_option_reaches_the_core(name, tree):
     info = ogskel.OPTIONS[name]
-    value = {"bool": info["default"] != "true", "int": 9, "float": 0.5,
-             "str": info["choices"][-1] if info["choices"] else None}[info["type"]]
-    sk = ogskel.skeletonize(tree, **{name: value})  # accepted, valid
+    sk = ogskel.skeletonize(tree, **{name: other_value(info)})  # accepted, valid
     assert len(sk.nodes) > 0
     if name == "compute_labels":
         assert sk.labels is not None and len(sk.labels) == len(tree)
@@ -102,10 +119,10 @@ def test_bad_input_raises_value_error_with_the_core_message(tree):
         ogskel.skeletonize(np.zeros((0, 3), np.float32))
     with pytest.raises(ValueError, match=r"\(N, 3\)"):
         ogskel.skeletonize(np.zeros((10, 2), np.float32))
-    with pytest.raises(ValueError, match=r"slab_width must be in \[0.25, 100\], got 0.1"):
-        ogskel.skeletonize(tree, slab_width=0.1)
-    with pytest.raises(ValueError, match="reduction: invalid value 'fast'"):
-        ogskel.skeletonize(tree, reduction="fast")
+    with pytest.raises(ValueError, match=r"reeb.slab_width must be in \[1, 100\], got 0.1"):
+        ogskel.skeletonize(tree, reeb_slab_width=0.1)
+    with pytest.raises(ValueError, match="reeb_slab_width: expected a number"):
+        ogskel.skeletonize(tree, reeb_slab_width="fast")
     with pytest.raises(ValueError, match="raw: expected true or false"):
         ogskel.skeletonize(tree, raw=1)
     with pytest.raises(TypeError, match="unexpected keyword argument 'slab'"):

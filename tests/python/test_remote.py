@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import ogskel
+from test_local import other_value
 
 UTM = np.array([500000.0, 5400000.0, 300.0])
 
@@ -12,9 +13,8 @@ UTM = np.array([500000.0, 5400000.0, 300.0])
 def test_remote_equals_local(server, tree):
     with ogskel.Client(server) as client:
         assert client.skeletonize(tree) == ogskel.skeletonize(tree)
-        tuned = dict(reduction="ev_pairs", slab_width=3, recenter=False, spur_length=0.5,
-                     smoothing_iterations=2, node_spacing=2, max_points_per_leaf=60,
-                     compute_labels=True)
+        tuned = dict(reeb_slab_width=4, neighbors_edge_radius=1.4, spurs_min_reach=0.5,
+                     embedding_boundary_nodes=False, kisses_enabled=False, compute_labels=True)
         local = ogskel.skeletonize(tree, **tuned)
         remote = client.skeletonize(tree, timeout=60, **tuned)
         assert remote == local
@@ -31,8 +31,7 @@ def test_every_option_is_a_job_options_field(server, tree):
         assert info["proto_name"] in fields, name
     with ogskel.Client(server) as client:
         for name, info in ogskel.OPTIONS.items():
-            value = {"bool": info["default"] != "true", "int": 9, "float": 0.5,
-                     "str": info["choices"][-1] if info["choices"] else None}[info["type"]]
+            value = other_value(info)
             assert client.skeletonize(tree, **{name: value}) == ogskel.skeletonize(
                 tree, **{name: value}), name
 
@@ -47,8 +46,8 @@ def test_georeferenced_through_the_server(server, tree):
 
 def test_bad_input_raises_value_error(server, tree):
     with ogskel.Client(server) as client:
-        with pytest.raises(ValueError, match=r"slab_width must be in \[0.25, 100\]"):
-            client.skeletonize(tree, slab_width=0.1)  # refused before sending
+        with pytest.raises(ValueError, match=r"reeb.slab_width must be in \[1, 100\]"):
+            client.skeletonize(tree, reeb_slab_width=0.1)  # refused before sending
         bad = tree.copy()
         bad[3, 0] = np.inf
         with pytest.raises(ValueError, match="point 3 has a non-finite x"):

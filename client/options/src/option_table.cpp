@@ -10,8 +10,6 @@
 namespace ogskel::options {
 namespace {
 
-using O = SkeletonizeOptions;
-
 std::string Normalized(std::string_view name) {
   std::string out(name);
   for (char& c : out) {
@@ -29,55 +27,63 @@ bool ParseWhole(std::string_view text, T* out) {
   return ec == std::errc() && ptr == text.data() + text.size();
 }
 
-std::string ChoiceList(const OptionInfo& info) {
-  std::vector<absl::string_view> names;
-  for (std::string_view c : info.choices) names.push_back(View(c));
-  return absl::StrJoin(names, ", ");
-}
-
 }  // namespace
 
-// One entry per SkeletonizeOptions field, in declaration order. The docs are
-// short: the header (core/include/ogskel/core/skeletonize.h) has the full
-// explanation, the defaults and the ranges.
+// One entry per field of SkeletonizeOptions and of its stage structs, in
+// declaration order. The docs are short: the stage headers
+// (core/include/ogskel/core/*.h) have the full explanation, the defaults and
+// the ranges.
 const std::vector<OptionInfo>& OptionTable() {
   static const std::vector<OptionInfo> table = {
-      {"max_points_per_leaf", OptionType::kUint32, &O::max_points_per_leaf,
-       "K, the most points per octree leaf; 0 = ceil(sqrt(N))"},
-      {"max_depth", OptionType::kInt, &O::max_depth, "deepest octree level (root = 0)"},
-      {"degenerate_floor", OptionType::kDouble, &O::degenerate_floor,
-       "floor of a cell's spread, in cell widths (0 = none)"},
-      {"reduction", OptionType::kEnum, &O::reduction,
-       "graph reduction: geodesic_slabs, or the paper's ev_pairs",
-       {"geodesic_slabs", "ev_pairs"}},
-      {"slab_width", OptionType::kDouble, &O::slab_width,
-       "slab thickness, in median leaf widths"},
-      {"local_slab_width", OptionType::kDouble, &O::local_slab_width,
-       "second slab pass, in local branch radii (0 = off)"},
-      {"raw", OptionType::kBool, &O::raw, "the paper's plain output: no re-centring or clean-up"},
-      {"recenter", OptionType::kBool, &O::recenter, "re-centre nodes on the local axis"},
-      {"remove_stray_points", OptionType::kBool, &O::remove_stray_points,
-       "drop stray points before the octree"},
-      {"stray_min_neighbors", OptionType::kUint32, &O::stray_min_neighbors,
-       "fewest neighbours of a kept point; 0 = max(4, K / 8)"},
-      {"spur_length", OptionType::kDouble, &O::spur_length,
-       "remove spurs shorter than this many junction radii (0 = off)"},
-      {"spur_min_weight", OptionType::kDouble, &O::spur_min_weight,
-       "remove spurs lighter than this fraction of the mean node weight"},
-      {"bridge_gap", OptionType::kDouble, &O::bridge_gap,
-       "join components this close, in median leaf widths (0 = off)"},
-      {"min_component_fraction", OptionType::kDouble, &O::min_component_fraction,
-       "drop components holding less than this fraction of the points"},
-      {"long_edge_factor", OptionType::kDouble, &O::long_edge_factor,
-       "cut edges longer than this times their nodes' spreads (0 = off)"},
-      {"loop_collapse", OptionType::kDouble, &O::loop_collapse,
-       "collapse loops shorter than this many mean radii (0 = off)"},
-      {"node_spacing", OptionType::kDouble, &O::node_spacing,
-       "node spacing along branches, in median leaf widths (0 = one per piece)"},
-      {"smoothing_iterations", OptionType::kInt, &O::smoothing_iterations,
-       "Laplacian smoothing passes of node positions"},
-      {"compute_labels", OptionType::kBool, &O::compute_labels,
-       "label each point with the node that absorbed it", {}, "return_labels", true},
+      {"raw", "raw", OptionType::kBool, OGSKEL_OPTION_FIELD(raw),
+       "the paper's method exactly (octree, Eq. 2.2, E/V reduction); the other stages are not used"},
+      {"octree.max_points_per_leaf", "octree_max_points_per_leaf", OptionType::kUint32,
+       OGSKEL_OPTION_FIELD(octree.max_points_per_leaf), "raw: K, the most points per octree leaf; 0 = ceil(sqrt(N))",
+       "max_points_per_leaf"},
+      {"octree.max_depth", "octree_max_depth", OptionType::kInt, OGSKEL_OPTION_FIELD(octree.max_depth),
+       "raw: deepest octree level (root = 0)"},
+      {"octree_graph.degenerate_floor", "octree_graph_degenerate_floor", OptionType::kDouble,
+       OGSKEL_OPTION_FIELD(octree_graph.degenerate_floor), "raw: floor of a cell's spread in Eq. 2.2, in cell widths"},
+      {"sampling.max_working_points", "sampling_max_working_points", OptionType::kUint32,
+       OGSKEL_OPTION_FIELD(sampling.max_working_points), "most samples the pipeline works on"},
+      {"neighbors.spacing_neighbors", "neighbors_spacing_neighbors", OptionType::kInt,
+       OGSKEL_OPTION_FIELD(neighbors.spacing_neighbors), "the spacing is the distance to this nearest sample"},
+      {"neighbors.edge_radius", "neighbors_edge_radius", OptionType::kDouble,
+       OGSKEL_OPTION_FIELD(neighbors.edge_radius), "samples closer than this many spacings are neighbours"},
+      {"neighbors.stray_factor", "neighbors_stray_factor", OptionType::kDouble,
+       OGSKEL_OPTION_FIELD(neighbors.stray_factor), "drop samples whose spacing exceeds this many median spacings (0 = keep)"},
+      {"reeb.slab_width", "reeb_slab_width", OptionType::kDouble, OGSKEL_OPTION_FIELD(reeb.slab_width),
+       "slab thickness of the Reeb graph, in median spacings"},
+      {"reeb.gap_fill_straightness", "reeb_gap_fill_straightness", OptionType::kDouble,
+       OGSKEL_OPTION_FIELD(reeb.gap_fill_straightness), "join slab pieces through a sample between them (0 = off)"},
+      {"reeb.min_component_fraction", "reeb_min_component_fraction", OptionType::kDouble,
+       OGSKEL_OPTION_FIELD(reeb.min_component_fraction), "no nodes for components under this fraction of the points"},
+      {"kisses.enabled", "kisses_enabled", OptionType::kBool, OGSKEL_OPTION_FIELD(kisses.enabled),
+       "split tubes that touch side by side"},
+      {"kisses.pinch_ratio", "kisses_pinch_ratio", OptionType::kDouble, OGSKEL_OPTION_FIELD(kisses.pinch_ratio),
+       "a piece is pinched below this centroid gap ratio"},
+      {"kisses.half_ratio", "kisses_half_ratio", OptionType::kDouble, OGSKEL_OPTION_FIELD(kisses.half_ratio),
+       "each half of a split piece must reach this centroid gap ratio"},
+      {"kisses.max_chain", "kisses_max_chain", OptionType::kInt, OGSKEL_OPTION_FIELD(kisses.max_chain),
+       "longest chain of touching pieces that is split"},
+      {"loops.min_width", "loops_min_width", OptionType::kDouble, OGSKEL_OPTION_FIELD(loops.min_width),
+       "loops around gaps narrower than this many spacings are removed"},
+      {"loops.inside_winding", "loops_inside_winding", OptionType::kDouble, OGSKEL_OPTION_FIELD(loops.inside_winding),
+       "winding number above which a loop's inside counts as the shape's"},
+      {"loops.coherence_residual", "loops_coherence_residual", OptionType::kDouble,
+       OGSKEL_OPTION_FIELD(loops.coherence_residual), "merged loop branches must fit a circle this well"},
+      {"bridges.max_gap", "bridges_max_gap", OptionType::kDouble, OGSKEL_OPTION_FIELD(bridges.max_gap),
+       "join components this close, in median spacings (0 = off)"},
+      {"spurs.min_slabs", "spurs_min_slabs", OptionType::kDouble, OGSKEL_OPTION_FIELD(spurs.min_slabs),
+       "remove branches spanning fewer slabs"},
+      {"spurs.min_reach", "spurs_min_reach", OptionType::kDouble, OGSKEL_OPTION_FIELD(spurs.min_reach),
+       "remove branches whose tip lies within this many junction radii"},
+      {"embedding.boundary_nodes", "embedding_boundary_nodes", OptionType::kBool,
+       OGSKEL_OPTION_FIELD(embedding.boundary_nodes), "a node where two pieces meet, on every edge"},
+      {"embedding.medial_nodes", "embedding_medial_nodes", OptionType::kBool,
+       OGSKEL_OPTION_FIELD(embedding.medial_nodes), "nodes at the deepest inside point of their piece"},
+      {"compute_labels", "compute_labels", OptionType::kBool, OGSKEL_OPTION_FIELD(compute_labels),
+       "label each point with the node that absorbed it", "return_labels", true},
   };
   return table;
 }
@@ -85,7 +91,7 @@ const std::vector<OptionInfo>& OptionTable() {
 const OptionInfo* FindOption(std::string_view name) {
   const std::string wanted = Normalized(name);
   for (const OptionInfo& info : OptionTable()) {
-    if (info.name == wanted) return &info;
+    if (info.name == wanted || Normalized(info.path) == wanted || info.path == name) return &info;
   }
   return nullptr;
 }
@@ -126,8 +132,6 @@ absl::Status SetFromText(const OptionInfo& info, std::string_view text, Skeleton
       }
       return SetValue(info, v, options);
     }
-    case OptionType::kEnum:
-      return SetValue(info, std::string(text), options);
   }
   return absl::InternalError("unknown option type");
 }
@@ -154,12 +158,12 @@ absl::Status SetValue(const OptionInfo& info, const OptionValue& value, Skeleton
       if (!std::holds_alternative<bool>(value)) {
         return absl::InvalidArgumentError("expected true or false");
       }
-      options->*std::get<bool O::*>(info.field) = std::get<bool>(value);
+      *std::get<OptionAccessor<bool>>(info.field)(*options) = std::get<bool>(value);
       return absl::OkStatus();
     case OptionType::kUint32: {
       std::int64_t v = 0;
       if (absl::Status s = whole(0, std::numeric_limits<std::uint32_t>::max(), &v); !s.ok()) return s;
-      options->*std::get<std::uint32_t O::*>(info.field) = static_cast<std::uint32_t>(v);
+      *std::get<OptionAccessor<std::uint32_t>>(info.field)(*options) = static_cast<std::uint32_t>(v);
       return absl::OkStatus();
     }
     case OptionType::kInt: {
@@ -168,7 +172,7 @@ absl::Status SetValue(const OptionInfo& info, const OptionValue& value, Skeleton
           !s.ok()) {
         return s;
       }
-      options->*std::get<int O::*>(info.field) = static_cast<int>(v);
+      *std::get<OptionAccessor<int>>(info.field)(*options) = static_cast<int>(v);
       return absl::OkStatus();
     }
     case OptionType::kDouble: {
@@ -181,26 +185,7 @@ absl::Status SetValue(const OptionInfo& info, const OptionValue& value, Skeleton
         return absl::InvalidArgumentError("expected a number");
       }
       if (!std::isfinite(v)) return absl::InvalidArgumentError("expected a finite number");
-      options->*std::get<double O::*>(info.field) = v;
-      return absl::OkStatus();
-    }
-    case OptionType::kEnum: {
-      std::int64_t index = -1;
-      if (const auto* s = std::get_if<std::string>(&value)) {
-        for (std::size_t i = 0; i < info.choices.size(); ++i) {
-          if (info.choices[i] == *s) index = static_cast<std::int64_t>(i);
-        }
-        if (index < 0) {
-          return absl::InvalidArgumentError(
-              absl::StrCat("invalid value '", *s, "' (expected one of ", ChoiceList(info), ")"));
-        }
-      } else if (const auto* i = std::get_if<std::int64_t>(&value);
-                 i != nullptr && *i >= 0 && *i < static_cast<std::int64_t>(info.choices.size())) {
-        index = *i;
-      } else {
-        return absl::InvalidArgumentError(absl::StrCat("expected one of ", ChoiceList(info)));
-      }
-      options->*std::get<O::Reduction O::*>(info.field) = static_cast<O::Reduction>(index);
+      *std::get<OptionAccessor<double>>(info.field)(*options) = v;
       return absl::OkStatus();
     }
   }
@@ -208,16 +193,14 @@ absl::Status SetValue(const OptionInfo& info, const OptionValue& value, Skeleton
 }
 
 OptionValue GetValue(const OptionInfo& info, const SkeletonizeOptions& options) {
+  // The accessors take a mutable struct; they only return the field's address.
+  SkeletonizeOptions& o = const_cast<SkeletonizeOptions&>(options);
   switch (info.type) {
-    case OptionType::kBool: return options.*std::get<bool O::*>(info.field);
+    case OptionType::kBool: return *std::get<OptionAccessor<bool>>(info.field)(o);
     case OptionType::kUint32:
-      return static_cast<std::int64_t>(options.*std::get<std::uint32_t O::*>(info.field));
-    case OptionType::kInt: return static_cast<std::int64_t>(options.*std::get<int O::*>(info.field));
-    case OptionType::kDouble: return options.*std::get<double O::*>(info.field);
-    case OptionType::kEnum: {
-      const auto index = static_cast<std::size_t>(options.*std::get<O::Reduction O::*>(info.field));
-      return index < info.choices.size() ? std::string(info.choices[index]) : std::to_string(index);
-    }
+      return static_cast<std::int64_t>(*std::get<OptionAccessor<std::uint32_t>>(info.field)(o));
+    case OptionType::kInt: return static_cast<std::int64_t>(*std::get<OptionAccessor<int>>(info.field)(o));
+    case OptionType::kDouble: return *std::get<OptionAccessor<double>>(info.field)(o);
   }
   return false;
 }
@@ -242,13 +225,13 @@ absl::Status ValidateNamed(const SkeletonizeOptions& options,
                            const std::function<std::string(const OptionInfo&)>& name_of) {
   absl::Status status = ValidateOptions(options);
   if (status.ok()) return status;
-  // The core's messages start with the field's name ("slab_width must ...").
+  // The core's messages start with the field's path ("reeb.slab_width must ...").
   const std::string_view message(status.message().data(), status.message().size());
   const OptionInfo* named = nullptr;
   for (const OptionInfo& info : OptionTable()) {
-    if (message.substr(0, info.name.size()) == info.name &&
-        (message.size() == info.name.size() || message[info.name.size()] == ' ')) {
-      if (named == nullptr || info.name.size() > named->name.size()) named = &info;
+    if (message.substr(0, info.path.size()) == info.path &&
+        (message.size() == info.path.size() || message[info.path.size()] == ' ')) {
+      if (named == nullptr || info.path.size() > named->path.size()) named = &info;
     }
   }
   if (named == nullptr) return status;

@@ -31,13 +31,6 @@ const FieldDescriptor* FieldOf(const options::OptionInfo& info) {
   return JobOptions::descriptor()->FindFieldByName(std::string(name));
 }
 
-// Enum values are named REDUCTION_<CHOICE> for the choice "<choice>".
-std::string EnumPrefix(const FieldDescriptor* field) {
-  std::string prefix = field->enum_type()->name();
-  for (char& c : prefix) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  return prefix + "_";
-}
-
 }  // namespace
 
 absl::StatusOr<SkeletonizeOptions> ToCoreOptions(const JobOptions& message) {
@@ -56,17 +49,6 @@ absl::StatusOr<SkeletonizeOptions> ToCoreOptions(const JobOptions& message) {
         value = static_cast<std::int64_t>(reflection->GetInt32(message, field));
         break;
       case FieldDescriptor::CPPTYPE_DOUBLE: value = reflection->GetDouble(message, field); break;
-      case FieldDescriptor::CPPTYPE_ENUM: {
-        const int number = reflection->GetEnumValue(message, field);
-        if (number == 0) continue;  // *_UNSPECIFIED: the default
-        const auto* v = field->enum_type()->FindValueByNumber(number);
-        const std::string prefix = EnumPrefix(field);
-        std::string name = v == nullptr ? std::to_string(number) : v->name();
-        if (name.rfind(prefix, 0) == 0) name.erase(0, prefix.size());
-        for (char& c : name) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-        value = name;
-        break;
-      }
       default:
         return absl::InternalError(absl::StrCat("JobOptions.", field->name(), " has a type ",
                                                 "the option table cannot hold"));
@@ -108,14 +90,6 @@ JobOptions ToProtoOptions(const SkeletonizeOptions& options) {
       case FieldDescriptor::CPPTYPE_DOUBLE:
         reflection->SetDouble(&message, field, std::get<double>(value));
         break;
-      case FieldDescriptor::CPPTYPE_ENUM: {
-        std::string name = EnumPrefix(field) + std::get<std::string>(value);
-        for (char& c : name) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-        if (const auto* v = field->enum_type()->FindValueByName(name)) {
-          reflection->SetEnum(&message, field, v);
-        }
-        break;
-      }
       default: break;
     }
   }
