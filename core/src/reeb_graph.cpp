@@ -172,9 +172,18 @@ absl::StatusOr<ReebGraph> BuildReebGraph(const WorkingPoints& points, const Neig
     comp_weight[comp.Find(i)] += points.weight[i];
     total += points.weight[i];
   }
+  // The heaviest component is always kept (the first of equals, by root id):
+  // a cloud of many small parts still gets a skeleton.
+  std::uint32_t heaviest = ReebGraph::kNone;
+  for (std::uint32_t i = 0; i < n; ++i) {
+    if (g.stray[i] || comp.Find(i) != i) continue;
+    if (heaviest == ReebGraph::kNone || comp_weight[i] > comp_weight[heaviest]) heaviest = i;
+  }
   std::vector<char> kept(n, 0);
   for (std::uint32_t i = 0; i < n; ++i) {
-    kept[i] = !g.stray[i] && comp_weight[comp.Find(i)] >= options.min_component_fraction * total;
+    const std::uint32_t root = comp.Find(i);
+    kept[i] = !g.stray[i] &&
+              (root == heaviest || comp_weight[root] >= options.min_component_fraction * total);
   }
   // Geodesic distance from an extremity of each kept component. The sample
   // farthest from an arbitrary one (the component's first) can lie on the

@@ -1,4 +1,4 @@
-// Octree graph: face / diagonal adjacency against brute force, moments, the
+// Octree graph (the paper's, raw mode): face adjacency against brute force, moments, the
 // connection terms and criterion of paper Eq. 2.2.
 #include "ogskel/core/octree_graph.h"
 
@@ -34,7 +34,6 @@ Octree Build(const Cloud& cloud, std::uint32_t k) {
 struct Contact {
   bool face = false;     // share a face patch of positive area
   int face_label = -1;   // label from the first towards the second
-  bool closed = false;   // closed boxes intersect (face, edge or corner contact)
 };
 
 Contact Relate(const OctreeLeaf& a, const OctreeLeaf& b) {
@@ -46,8 +45,6 @@ Contact Relate(const OctreeLeaf& a, const OctreeLeaf& b) {
     lo2[k] = b.corner[k];
     hi2[k] = lo2[k] + b.span();
   }
-  c.closed = true;
-  for (int k = 0; k < 3; ++k) c.closed = c.closed && lo1[k] <= hi2[k] && lo2[k] <= hi1[k];
   for (int axis = 0; axis < 3; ++axis) {
     int overlap = 0;
     for (int k = 0; k < 3; ++k) {
@@ -144,30 +141,6 @@ TEST(FaceAdjacentLeaves, EqualsBruteForce) {
     EXPECT_EQ(listed.size(), expected.size()) << "missing face adjacencies";
   }
   EXPECT_TRUE(saw_mixed_sizes) << "the clouds did not exercise leaves of different sizes";
-}
-
-TEST(DiagonalAdjacentLeaves, EqualsBruteForce) {
-  for (const GraphCase& c : GraphClouds()) {
-    SCOPED_TRACE(c.name);
-    const Octree tree = Build(c.cloud, c.k);
-    const std::size_t l = tree.leaves.size();
-    std::set<std::pair<std::uint32_t, std::uint32_t>> expected;
-    for (std::uint32_t i = 0; i < l; ++i) {
-      for (std::uint32_t j = i + 1; j < l; ++j) {
-        const Contact ct = Relate(tree.leaves[i], tree.leaves[j]);
-        if (ct.closed && !ct.face) expected.insert({i, j});
-      }
-    }
-    std::set<std::pair<std::uint32_t, std::uint32_t>> listed;
-    for (const FaceAdjacency& e : DiagonalAdjacentLeaves(tree)) {
-      ASSERT_NE(e.from, e.to);
-      const auto key = std::minmax(e.from, e.to);
-      ASSERT_TRUE(listed.insert(key).second) << "pair listed twice: " << e.from << " " << e.to;
-      EXPECT_TRUE(expected.count(key)) << "not edge/corner-only adjacent: " << e.from << " " << e.to;
-      EXPECT_LE(tree.leaves[e.from].span(), tree.leaves[e.to].span());
-    }
-    EXPECT_EQ(listed, expected);
-  }
 }
 
 CellMoments DirectMoments(const Points& pts) {
@@ -396,7 +369,6 @@ TEST(BuildOctreeGraph, VerticesMomentsAndEdgesWithoutFloor) {
     std::sort(want.begin(), want.end());
     std::sort(got.begin(), got.end());
     EXPECT_EQ(got, want);
-    EXPECT_TRUE(graph->diagonal_edges.empty());
   }
 }
 

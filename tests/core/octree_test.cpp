@@ -165,6 +165,42 @@ TEST(Octree, KAtLeastNGivesOneRootLeaf) {
   EXPECT_GT(split.leaves.size(), 1u);
 }
 
+TEST(Octree, EffectiveKIsCeilSqrtNWhenZero) {
+  OctreeOptions automatic;  // max_points_per_leaf = 0
+  EXPECT_EQ(automatic.max_points_per_leaf, 0u);
+  EXPECT_EQ(EffectiveMaxPointsPerLeaf(automatic, 0), 1u);
+  EXPECT_EQ(EffectiveMaxPointsPerLeaf(automatic, 1), 1u);
+  EXPECT_EQ(EffectiveMaxPointsPerLeaf(automatic, 2), 2u);
+  EXPECT_EQ(EffectiveMaxPointsPerLeaf(automatic, 16), 4u);
+  EXPECT_EQ(EffectiveMaxPointsPerLeaf(automatic, 17), 5u);
+  EXPECT_EQ(EffectiveMaxPointsPerLeaf(automatic, 16000), 127u);
+  EXPECT_EQ(EffectiveMaxPointsPerLeaf(automatic, 20000), 142u);
+  EXPECT_EQ(EffectiveMaxPointsPerLeaf(automatic, 1000000), 1000u);
+  OctreeOptions explicit_k;
+  explicit_k.max_points_per_leaf = 37;
+  EXPECT_EQ(EffectiveMaxPointsPerLeaf(explicit_k, 20000), 37u);
+  EXPECT_EQ(EffectiveMaxPointsPerLeaf(explicit_k, 5), 37u);
+}
+
+TEST(Octree, ZeroKBuildsThePapersOctree) {
+  for (const CloudCase& c : RandomClouds()) {
+    SCOPED_TRACE(c.name);
+    const std::size_t n = c.cloud.size() / 3;
+    const std::uint32_t k = EffectiveMaxPointsPerLeaf(OctreeOptions{}, n);
+    const Octree automatic = Build(c.cloud, 0);
+    const Octree explicit_k = Build(c.cloud, k);
+    CheckOctree(automatic, c.cloud, k, 20);
+    EXPECT_EQ(automatic.sorted_points, explicit_k.sorted_points);
+    ASSERT_EQ(automatic.leaves.size(), explicit_k.leaves.size());
+    for (std::size_t i = 0; i < automatic.leaves.size(); ++i) {
+      EXPECT_EQ(automatic.leaves[i].morton, explicit_k.leaves[i].morton);
+      EXPECT_EQ(automatic.leaves[i].depth, explicit_k.leaves[i].depth);
+      EXPECT_EQ(automatic.leaves[i].begin, explicit_k.leaves[i].begin);
+      EXPECT_EQ(automatic.leaves[i].end, explicit_k.leaves[i].end);
+    }
+  }
+}
+
 TEST(Octree, AllEqualPointsStopAtMaxDepth) {
   Cloud cloud;
   for (int i = 0; i < 1000; ++i) cloud.insert(cloud.end(), {1.5f, -2.0f, 3.0f});

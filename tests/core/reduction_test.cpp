@@ -1,19 +1,18 @@
 // Reduction of the octree graph: the paper's E/V rules (ReduceGraph) on
-// hand-built graphs, the label-mask helpers, and the geodesic slabs.
+// hand-built graphs, the label-mask helpers, and invariants on real octree
+// graphs (the paper's path, raw mode).
 #include "ogskel/core/reduction.h"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
-#include <queue>
 #include <set>
 #include <vector>
 
 #include "gtest/gtest.h"
 #include "ogskel/core/octree.h"
 #include "ogskel/core/octree_graph.h"
-#include "ogskel/core/slab_reduction.h"
 #include "ogskel/synthetic/shapes.h"
 #include "test_clouds.h"
 
@@ -66,13 +65,11 @@ void CheckReduced(const OctreeGraph& g, const ReducedGraph& r) {
   // Every input edge either lies inside a reduced vertex or is a reduced edge
   // (labels are inherited, nothing is reconnected elsewhere) and vice versa.
   std::set<std::array<std::uint32_t, 2>> expected;
-  for (const auto* list : {&g.edges, &g.diagonal_edges}) {
-    for (const FaceAdjacency& e : *list) {
-      std::uint32_t a = r.vertex_of_input[e.from], b = r.vertex_of_input[e.to];
-      if (a == b) continue;
-      if (a > b) std::swap(a, b);
-      expected.insert({a, b});
-    }
+  for (const FaceAdjacency& e : g.edges) {
+    std::uint32_t a = r.vertex_of_input[e.from], b = r.vertex_of_input[e.to];
+    if (a == b) continue;
+    if (a > b) std::swap(a, b);
+    expected.insert({a, b});
   }
   const std::set<std::array<std::uint32_t, 2>> got(r.edges.begin(), r.edges.end());
   EXPECT_EQ(got, expected);
@@ -320,8 +317,7 @@ TEST(ReduceGraph, EmptyAndEdgelessGraphs) {
   EXPECT_EQ(r.moments.size(), 2u);
 }
 
-OctreeGraph GraphOfScan(synthetic::Shape shape, std::uint64_t points, std::uint32_t k,
-                        bool diagonal) {
+OctreeGraph GraphOfScan(synthetic::Shape shape, std::uint64_t points, std::uint32_t k) {
   synthetic::ScanOptions so;
   so.points = points;
   so.seed = 5;
@@ -329,9 +325,7 @@ OctreeGraph GraphOfScan(synthetic::Shape shape, std::uint64_t points, std::uint3
   const PointCloudView view{scan.xyz.data(), scan.xyz.size() / 3};
   auto tree = BuildOctree(view, OctreeOptions{k, 20}, nullptr);
   EXPECT_TRUE(tree.ok());
-  GraphOptions go;
-  go.diagonal_edges = diagonal;
-  auto graph = BuildOctreeGraph(*tree, view, go, nullptr);
+  auto graph = BuildOctreeGraph(*tree, view, GraphOptions{}, nullptr);
   EXPECT_TRUE(graph.ok());
   return *std::move(graph);
 }
@@ -350,7 +344,7 @@ bool SameReduced(const ReducedGraph& a, const ReducedGraph& b) {
 
 TEST(ReduceGraph, RealGraphInvariantsAndDeterminism) {
   for (synthetic::Shape shape : {synthetic::Shape::kTube, synthetic::Shape::kY}) {
-    const OctreeGraph g = GraphOfScan(shape, 8000, 12, false);
+    const OctreeGraph g = GraphOfScan(shape, 8000, 12);
     ASSERT_GT(g.edges.size(), 100u);
     const ReducedGraph r1 = Reduce(g);
     CheckReduced(g, r1);
@@ -363,132 +357,10 @@ TEST(ReduceGraph, RealGraphInvariantsAndDeterminism) {
 }
 
 TEST(ReduceGraph, Cancelled) {
-  const OctreeGraph g = GraphOfScan(synthetic::Shape::kTube, 20000, 4, false);
+  const OctreeGraph g = GraphOfScan(synthetic::Shape::kTube, 20000, 4);
   RunControl control;
   control.Cancel();
   EXPECT_EQ(ReduceGraph(g, {}, &control).status().code(), absl::StatusCode::kCancelled);
-}
-
-// ---- Geodesic slabs -------------------------------------------------------
-
-HandGraph Chain(int n, double spacing = 1) {
-  HandGraph h;
-  for (int i = 0; i < n; ++i) h.Vertex(spacing * i, 0, 0, 10, 1);
-  for (int i = 0; i + 1 < n; ++i) h.Edge(i, i + 1, kPosX);
-  return h;
-}
-
-// Vertices of `g` absorbed by each reduced vertex are connected through the
-// graph's (face or diagonal) edges inside that reduced vertex.
-void ExpectPiecesConnected(const OctreeGraph& g, const ReducedGraph& r) {
-  const std::size_t n = g.moments.size();
-  std::vector<std::vector<std::uint32_t>> adj(n);
-  for (const auto* list : {&g.edges, &g.diagonal_edges}) {
-    for (const FaceAdjacency& e : *list) {
-      if (r.vertex_of_input[e.from] != r.vertex_of_input[e.to]) continue;
-      adj[e.from].push_back(e.to);
-      adj[e.to].push_back(e.from);
-    }
-  }
-  std::vector<char> seen(n, 0), root_seen(r.moments.size(), 0);
-  for (std::uint32_t v = 0; v < n; ++v) {
-    if (seen[v]) continue;
-    const std::uint32_t piece = r.vertex_of_input[v];
-    EXPECT_FALSE(root_seen[piece]) << "reduced vertex " << piece << " is not connected";
-    root_seen[piece] = 1;
-    std::queue<std::uint32_t> q;
-    q.push(v);
-    seen[v] = 1;
-    while (!q.empty()) {
-      const std::uint32_t x = q.front();
-      q.pop();
-      for (std::uint32_t y : adj[x]) {
-        if (!seen[y]) {
-          seen[y] = 1;
-          q.push(y);
-        }
-      }
-    }
-  }
-}
-
-TEST(GeodesicField, StraightChainIncreasesFromOneEnd) {
-  const HandGraph h = Chain(25, 0.5);
-  auto field = ComputeGeodesicField(h.g, nullptr, nullptr);
-  ASSERT_TRUE(field.ok()) << field.status();
-  ASSERT_EQ(field->distance.size(), 25u);
-  EXPECT_DOUBLE_EQ(field->median_width, 1);
-  // Lowest id 0 -> farthest vertex 24 -> distances from 24.
-  const bool up = field->distance.front() < field->distance.back();
-  EXPECT_EQ(std::min(field->distance.front(), field->distance.back()), 0);
-  for (int i = 0; i + 1 < 25; ++i) {
-    if (up) {
-      EXPECT_LT(field->distance[i], field->distance[i + 1]);
-    } else {
-      EXPECT_GT(field->distance[i], field->distance[i + 1]);
-    }
-  }
-  EXPECT_NEAR(std::max(field->distance.front(), field->distance.back()), 12.0, 1e-12);
-  for (int i = 0; i < 25; ++i) {
-    EXPECT_NEAR(field->distance[i], up ? 0.5 * i : 0.5 * (24 - i), 1e-12);
-  }
-}
-
-TEST(GeodesicField, EachComponentHasItsOwnZero) {
-  HandGraph h = Chain(5);
-  const std::uint32_t a = h.Vertex(100, 0, 0, 1, 1), b = h.Vertex(102, 0, 0, 1, 1);
-  h.Edge(a, b, kPosX);
-  const std::uint32_t lone = h.Vertex(-50, 0, 0, 1, 1);
-  auto field = ComputeGeodesicField(h.g, nullptr, nullptr);
-  ASSERT_TRUE(field.ok());
-  EXPECT_EQ(std::min(field->distance[a], field->distance[b]), 0);
-  EXPECT_DOUBLE_EQ(std::max(field->distance[a], field->distance[b]), 2);
-  EXPECT_EQ(field->distance[lone], 0);
-  for (double d : field->distance) EXPECT_TRUE(std::isfinite(d));
-}
-
-TEST(ReduceBySlabs, ChainBecomesAPathOfSlabs) {
-  const HandGraph h = Chain(30);
-  auto r = ReduceBySlabs(h.g, SlabOptions{4.0}, nullptr);
-  ASSERT_TRUE(r.ok()) << r.status();
-  CheckReduced(h.g, *r);
-  ExpectPiecesConnected(h.g, *r);
-  // Distances 0..29 in slabs of 4: 8 slabs, joined in a path.
-  ASSERT_EQ(r->moments.size(), 8u);
-  EXPECT_EQ(r->edges.size(), 7u);
-  std::vector<int> degree(r->moments.size(), 0);
-  for (const auto& e : r->edges) {
-    ++degree[e[0]];
-    ++degree[e[1]];
-  }
-  EXPECT_EQ(std::count(degree.begin(), degree.end(), 1), 2);
-  EXPECT_EQ(std::count(degree.begin(), degree.end(), 2), 6);
-  for (const CellMoments& m : r->moments) EXPECT_LE(m.count, 40);
-}
-
-TEST(ReduceBySlabs, RealGraphInvariantsAndDeterminism) {
-  for (synthetic::Shape shape : {synthetic::Shape::kTube, synthetic::Shape::kRing, synthetic::Shape::kY}) {
-    const OctreeGraph g = GraphOfScan(shape, 10000, 10, true);
-    ASSERT_FALSE(g.diagonal_edges.empty());
-    for (double width : {1.0, 5.0}) {
-      auto r1 = ReduceBySlabs(g, SlabOptions{width}, nullptr);
-      ASSERT_TRUE(r1.ok()) << r1.status();
-      CheckReduced(g, *r1);
-      ExpectPiecesConnected(g, *r1);
-      EXPECT_LT(r1->moments.size(), g.moments.size());
-      auto r2 = ReduceBySlabs(g, SlabOptions{width}, nullptr);
-      ASSERT_TRUE(r2.ok());
-      EXPECT_TRUE(SameReduced(*r1, *r2));
-    }
-  }
-}
-
-TEST(ReduceBySlabs, Cancelled) {
-  const HandGraph h = Chain(10);
-  RunControl control;
-  control.Cancel();
-  EXPECT_EQ(ReduceBySlabs(h.g, SlabOptions{}, &control).status().code(), absl::StatusCode::kCancelled);
-  EXPECT_EQ(ComputeGeodesicField(h.g, nullptr, &control).status().code(), absl::StatusCode::kCancelled);
 }
 
 }  // namespace

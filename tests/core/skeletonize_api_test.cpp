@@ -17,6 +17,7 @@
 
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
+#include "ogskel/core/reduction.h"
 #include "ogskel/synthetic/shapes.h"
 #include "test_clouds.h"
 
@@ -36,7 +37,8 @@ Cloud TubeScan(std::uint64_t points = 20000, std::uint64_t seed = 3,
 }
 
 // Checks every node index of the skeleton is in range and edges are a < b,
-// sorted and unique.
+// sorted and unique. Weights are >= 0: the default pipeline's boundary nodes
+// (embedding.h) absorb no point.
 void ExpectWellFormed(const Skeleton& s) {
   for (std::size_t i = 0; i < s.edges.size(); ++i) {
     EXPECT_LT(s.edges[i][0], s.edges[i][1]);
@@ -47,7 +49,8 @@ void ExpectWellFormed(const Skeleton& s) {
   }
   for (const SkeletonNode& n : s.nodes) {
     for (double v : n.position) EXPECT_TRUE(std::isfinite(v));
-    EXPECT_GT(n.weight, 0);
+    EXPECT_GE(n.weight, 0);
+    EXPECT_TRUE(std::isfinite(n.weight));
     EXPECT_GE(n.radius, 0);
     EXPECT_TRUE(std::isfinite(n.radius));
   }
@@ -87,7 +90,7 @@ TEST(SkeletonizeApi, NonFiniteNamesFirstBadIndex) {
 }
 
 struct BadOption {
-  std::string name;
+  std::string name;  // the option's path in SkeletonizeOptions
   SkeletonizeOptions options;
 };
 
@@ -100,78 +103,164 @@ std::vector<BadOption> BadOptions() {
     set(o);
     bad.push_back({name, o});
   };
-  add("max_points_per_leaf", [](SkeletonizeOptions& o) { o.max_points_per_leaf = (1u << 31) + 1; });
-  add("max_points_per_leaf", [](SkeletonizeOptions& o) { o.max_points_per_leaf = 0xffffffffu; });
-  add("max_depth", [](SkeletonizeOptions& o) { o.max_depth = 0; });
-  add("max_depth", [](SkeletonizeOptions& o) { o.max_depth = 21; });
-  add("max_depth", [](SkeletonizeOptions& o) { o.max_depth = -3; });
-  add("degenerate_floor", [](SkeletonizeOptions& o) { o.degenerate_floor = -0.01; });
-  add("degenerate_floor", [&](SkeletonizeOptions& o) { o.degenerate_floor = nan; });
-  add("degenerate_floor", [](SkeletonizeOptions& o) { o.degenerate_floor = 1.5; });
-  add("slab_width", [](SkeletonizeOptions& o) { o.slab_width = 0.2; });
-  add("slab_width", [](SkeletonizeOptions& o) { o.slab_width = 101; });
-  add("slab_width", [&](SkeletonizeOptions& o) { o.slab_width = nan; });
-  add("slab_width", [](SkeletonizeOptions& o) { o.slab_width = -5; });
-  add("spur_length", [](SkeletonizeOptions& o) { o.spur_length = -1; });
-  add("spur_length", [&](SkeletonizeOptions& o) { o.spur_length = nan; });
-  add("spur_length", [&](SkeletonizeOptions& o) { o.spur_length = inf; });
-  add("min_component_fraction", [](SkeletonizeOptions& o) { o.min_component_fraction = -0.1; });
-  add("min_component_fraction", [](SkeletonizeOptions& o) { o.min_component_fraction = 1.01; });
-  add("min_component_fraction", [&](SkeletonizeOptions& o) { o.min_component_fraction = nan; });
-  add("loop_collapse", [](SkeletonizeOptions& o) { o.loop_collapse = -2; });
-  add("loop_collapse", [&](SkeletonizeOptions& o) { o.loop_collapse = nan; });
-  add("smoothing_iterations", [](SkeletonizeOptions& o) { o.smoothing_iterations = -1; });
-  add("smoothing_iterations", [](SkeletonizeOptions& o) { o.smoothing_iterations = 1001; });
+  using O = SkeletonizeOptions;
+  add("octree.max_points_per_leaf", [](O& o) { o.octree.max_points_per_leaf = (1u << 31) + 1; });
+  add("octree.max_points_per_leaf", [](O& o) { o.octree.max_points_per_leaf = 0xffffffffu; });
+  add("octree.max_depth", [](O& o) { o.octree.max_depth = 0; });
+  add("octree.max_depth", [](O& o) { o.octree.max_depth = 21; });
+  add("octree.max_depth", [](O& o) { o.octree.max_depth = -3; });
+  add("octree_graph.degenerate_floor", [](O& o) { o.octree_graph.degenerate_floor = -0.01; });
+  add("octree_graph.degenerate_floor", [&](O& o) { o.octree_graph.degenerate_floor = nan; });
+  add("octree_graph.degenerate_floor", [](O& o) { o.octree_graph.degenerate_floor = 1.5; });
+  add("sampling.max_working_points", [](O& o) { o.sampling.max_working_points = 63; });
+  add("sampling.max_working_points", [](O& o) { o.sampling.max_working_points = 0; });
+  add("sampling.max_working_points", [](O& o) { o.sampling.max_working_points = (1u << 24) + 1; });
+  add("neighbors.spacing_neighbors", [](O& o) { o.neighbors.spacing_neighbors = 1; });
+  add("neighbors.spacing_neighbors", [](O& o) { o.neighbors.spacing_neighbors = 33; });
+  add("neighbors.edge_radius", [](O& o) { o.neighbors.edge_radius = 0.4; });
+  add("neighbors.edge_radius", [](O& o) { o.neighbors.edge_radius = 4.5; });
+  add("neighbors.edge_radius", [&](O& o) { o.neighbors.edge_radius = nan; });
+  add("neighbors.candidates", [](O& o) { o.neighbors.candidates = 65; });
+  add("neighbors.candidates", [](O& o) { o.neighbors.candidates = 7; });  // < spacing_neighbors
+  add("neighbors.stray_factor", [](O& o) { o.neighbors.stray_factor = 1; });
+  add("neighbors.stray_factor", [](O& o) { o.neighbors.stray_factor = -2; });
+  add("neighbors.stray_factor", [&](O& o) { o.neighbors.stray_factor = inf; });
+  add("neighbors.stray_factor", [&](O& o) { o.neighbors.stray_factor = nan; });
+  add("reeb.slab_width", [](O& o) { o.reeb.slab_width = 0.9; });
+  add("reeb.slab_width", [](O& o) { o.reeb.slab_width = 101; });
+  add("reeb.slab_width", [&](O& o) { o.reeb.slab_width = nan; });
+  add("reeb.slab_width", [](O& o) { o.reeb.slab_width = -5; });
+  add("reeb.gap_fill_straightness", [](O& o) { o.reeb.gap_fill_straightness = 1.01; });
+  add("reeb.gap_fill_straightness", [](O& o) { o.reeb.gap_fill_straightness = -0.1; });
+  add("reeb.min_component_fraction", [](O& o) { o.reeb.min_component_fraction = -0.1; });
+  add("reeb.min_component_fraction", [](O& o) { o.reeb.min_component_fraction = 1.01; });
+  add("reeb.min_component_fraction", [&](O& o) { o.reeb.min_component_fraction = nan; });
+  add("kisses.pinch_ratio", [](O& o) { o.kisses.pinch_ratio = 1.5; });
+  add("kisses.half_ratio", [](O& o) { o.kisses.half_ratio = -0.5; });
+  add("kisses.max_chain", [](O& o) { o.kisses.max_chain = 0; });
+  add("kisses.max_chain", [](O& o) { o.kisses.max_chain = 65; });
+  add("loops.min_width", [](O& o) { o.loops.min_width = -1; });
+  add("loops.min_width", [&](O& o) { o.loops.min_width = inf; });
+  add("loops.inside_winding", [](O& o) { o.loops.inside_winding = 2; });
+  add("loops.coherence_residual", [](O& o) { o.loops.coherence_residual = 11; });
+  add("bridges.max_gap", [](O& o) { o.bridges.max_gap = -1; });
+  add("bridges.max_gap", [](O& o) { o.bridges.max_gap = 1001; });
+  add("spurs.min_slabs", [](O& o) { o.spurs.min_slabs = -1; });
+  add("spurs.min_slabs", [&](O& o) { o.spurs.min_slabs = nan; });
+  add("spurs.min_reach", [](O& o) { o.spurs.min_reach = 101; });
   return bad;
 }
 
-TEST(SkeletonizeApi, EachOptionOutOfRangeIsNamed) {
+TEST(SkeletonizeApi, EachOptionOutOfRangeIsNamedByItsPath) {
   const Cloud cloud = TubeScan(500);
   for (const BadOption& b : BadOptions()) {
     SCOPED_TRACE(b.name);
     const absl::Status s = ValidateOptions(b.options);
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
     EXPECT_THAT(s.message(), HasSubstr(b.name));
-    auto r = skeletonize(View(cloud), b.options);
-    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
-    EXPECT_THAT(r.status().message(), HasSubstr(b.name));
+    // Validated in both modes, whichever stages the mode runs.
+    for (bool raw : {false, true}) {
+      SkeletonizeOptions o = b.options;
+      o.raw = raw;
+      auto r = skeletonize(View(cloud), o);
+      EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument);
+      EXPECT_THAT(r.status().message(), HasSubstr(b.name));
+    }
   }
 }
 
-TEST(SkeletonizeApi, NodeSpacingOutOfRangeIsNamed) {
-  // node_spacing has no documented range, but a negative or NaN spacing is
-  // meaningless and should be named like every other option.
-  for (double v : {-1.0, std::numeric_limits<double>::quiet_NaN()}) {
-    SkeletonizeOptions o;
-    o.node_spacing = v;
-    const absl::Status s = ValidateOptions(o);
-    EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument);
-    EXPECT_THAT(s.message(), HasSubstr("node_spacing"));
-  }
+TEST(SkeletonizeApi, DefaultOptionsAreValid) {
+  EXPECT_TRUE(ValidateOptions(SkeletonizeOptions{}).ok());
+  SkeletonizeOptions raw;
+  raw.raw = true;
+  EXPECT_TRUE(ValidateOptions(raw).ok());
 }
 
 TEST(SkeletonizeApi, BoundaryOptionsAreValid) {
-  std::vector<SkeletonizeOptions> good(8);
-  good[0].max_points_per_leaf = 1u << 31;
-  good[1].max_points_per_leaf = 1;
-  good[2].max_depth = 1;
-  good[3].max_depth = 20;
-  good[4].degenerate_floor = 0;
-  good[4].slab_width = 0.25;
-  good[5].degenerate_floor = 1;
-  good[5].slab_width = 100;
-  good[6].min_component_fraction = 1;
-  good[6].spur_length = 0;
-  good[6].loop_collapse = 0;
-  good[7].min_component_fraction = 0;
-  good[7].smoothing_iterations = 1000;
+  using O = SkeletonizeOptions;
+  std::vector<std::pair<std::string, void (*)(O&)>> edits = {
+      {"K 2^31", [](O& o) { o.octree.max_points_per_leaf = 1u << 31; }},
+      {"K 1", [](O& o) { o.octree.max_points_per_leaf = 1; }},
+      {"depth 1", [](O& o) { o.octree.max_depth = 1; }},
+      {"depth 20, floor 0", [](O& o) {
+         o.octree.max_depth = 20;
+         o.octree_graph.degenerate_floor = 0;
+       }},
+      {"floor 1", [](O& o) { o.octree_graph.degenerate_floor = 1; }},
+      {"samples 64", [](O& o) { o.sampling.max_working_points = 64; }},
+      {"samples 2^24", [](O& o) { o.sampling.max_working_points = 1u << 24; }},
+      {"spacing 2, candidates 2", [](O& o) {
+         o.neighbors.spacing_neighbors = 2;
+         o.neighbors.candidates = 2;
+       }},
+      {"spacing 32, candidates 64", [](O& o) {
+         o.neighbors.spacing_neighbors = 32;
+         o.neighbors.candidates = 64;
+       }},
+      {"radius 0.5, no strays", [](O& o) {
+         o.neighbors.edge_radius = 0.5;
+         o.neighbors.stray_factor = 0;
+       }},
+      {"radius 4, strays 1.5", [](O& o) {
+         o.neighbors.edge_radius = 4;
+         o.neighbors.stray_factor = 1.5;
+       }},
+      {"strays 100", [](O& o) { o.neighbors.stray_factor = 100; }},
+      {"slab 1, no gap fill, fraction 0", [](O& o) {
+         o.reeb.slab_width = 1;
+         o.reeb.gap_fill_straightness = 0;
+         o.reeb.min_component_fraction = 0;
+       }},
+      {"slab 100, gap fill 1, fraction 1", [](O& o) {
+         o.reeb.slab_width = 100;
+         o.reeb.gap_fill_straightness = 1;
+         o.reeb.min_component_fraction = 1;
+       }},
+      {"kisses 0", [](O& o) {
+         o.kisses.pinch_ratio = 0;
+         o.kisses.half_ratio = 0;
+         o.kisses.max_chain = 1;
+       }},
+      {"kisses 1", [](O& o) {
+         o.kisses.pinch_ratio = 1;
+         o.kisses.half_ratio = 1;
+         o.kisses.max_chain = 64;
+       }},
+      {"kisses off", [](O& o) { o.kisses.enabled = false; }},
+      {"loops 0", [](O& o) {
+         o.loops.min_width = 0;
+         o.loops.inside_winding = 0;
+         o.loops.coherence_residual = 0;
+       }},
+      {"loops max", [](O& o) {
+         o.loops.min_width = 100;
+         o.loops.inside_winding = 1;
+         o.loops.coherence_residual = 10;
+       }},
+      {"no bridges, no spurs", [](O& o) {
+         o.bridges.max_gap = 0;
+         o.spurs.min_slabs = 0;
+         o.spurs.min_reach = 0;
+       }},
+      {"bridges and spurs max", [](O& o) {
+         o.bridges.max_gap = 1000;
+         o.spurs.min_slabs = 100;
+         o.spurs.min_reach = 100;
+       }},
+      {"no boundary nodes", [](O& o) { o.embedding.boundary_nodes = false; }},
+  };
   const Cloud cloud = TubeScan(3000);
-  for (std::size_t i = 0; i < good.size(); ++i) {
-    SCOPED_TRACE(i);
-    EXPECT_TRUE(ValidateOptions(good[i]).ok()) << ValidateOptions(good[i]);
-    auto r = skeletonize(View(cloud), good[i]);
-    ASSERT_TRUE(r.ok()) << r.status();
-    ExpectWellFormed(*r);
+  for (const auto& [name, edit] : edits) {
+    SCOPED_TRACE(name);
+    SkeletonizeOptions o;
+    edit(o);
+    EXPECT_TRUE(ValidateOptions(o).ok()) << ValidateOptions(o);
+    for (bool raw : {false, true}) {
+      o.raw = raw;
+      auto r = skeletonize(View(cloud), o);
+      ASSERT_TRUE(r.ok()) << r.status() << (raw ? " (raw)" : "");
+      ExpectWellFormed(*r);
+    }
   }
 }
 
@@ -265,11 +354,8 @@ void ExpectOnLine(const Skeleton& r, std::array<double, 3> origin, std::array<do
 struct Mode {
   const char* name;
   bool raw;
-  SkeletonizeOptions::Reduction reduction;
 };
-constexpr Mode kModes[] = {{"slabs", false, SkeletonizeOptions::Reduction::kGeodesicSlabs},
-                           {"ev", false, SkeletonizeOptions::Reduction::kEVPairs},
-                           {"raw", true, SkeletonizeOptions::Reduction::kEVPairs}};
+constexpr Mode kModes[] = {{"default", false}, {"raw", true}};
 
 TEST(SkeletonizeApi, AxisAlignedCollinearPointsGiveAPath) {
   for (int axis = 0; axis < 3; ++axis) {
@@ -282,7 +368,6 @@ TEST(SkeletonizeApi, AxisAlignedCollinearPointsGiveAPath) {
       SCOPED_TRACE(where);
       SkeletonizeOptions o;
       o.raw = m.raw;
-      o.reduction = m.reduction;
       auto r = skeletonize(View(cloud), o);
       ASSERT_TRUE(r.ok()) << r.status();
       ExpectWellFormed(*r);
@@ -290,9 +375,10 @@ TEST(SkeletonizeApi, AxisAlignedCollinearPointsGiveAPath) {
       // The paper's plain output keeps Eq. 2.2's verdicts: where a line
       // crosses a small leaf's corner next to a larger leaf, the criterion
       // fails and the raw skeleton has several pieces. The default pipeline
-      // bridges such gaps.
+      // joins neighbouring points whatever the cells.
       if (!m.raw) {
         EXPECT_EQ(topo.components, 1u);
+        EXPECT_EQ(topo.endpoints, 2u);
       }
       EXPECT_EQ(topo.cycles, 0u);
       EXPECT_EQ(topo.junctions, 0u);
@@ -303,8 +389,7 @@ TEST(SkeletonizeApi, AxisAlignedCollinearPointsGiveAPath) {
 }
 
 TEST(SkeletonizeApi, DiagonalCollinearPointsGiveAPath) {
-  // Default options (geodesic slabs with diagonal adjacency). A line along a
-  // face diagonal and a generic line in 3-D.
+  // Default options. A line along a face diagonal and a generic line in 3-D.
   const std::array<std::array<double, 3>, 2> dirs = {{{1, 1, 0}, {0.3, -0.5, 0.2}}};
   for (const auto& dir : dirs) {
     const std::array<double, 3> origin{1, 2, 0};
@@ -320,28 +405,25 @@ TEST(SkeletonizeApi, DiagonalCollinearPointsGiveAPath) {
     EXPECT_EQ(topo.cycles, 0u);
     EXPECT_EQ(topo.junctions, 0u);
     EXPECT_EQ(topo.components, 1u);
+    EXPECT_EQ(topo.endpoints, 2u);
   }
 }
 
-TEST(SkeletonizeApi, DiagonalCollinearPointsInEveryModeAreValid) {
-  // The E/V modes have face adjacency only, and the paper's octree graph of a
-  // diagonal line is no path (a large leaf touches several small ones); the
-  // result must still be valid, acyclic and on the line.
+TEST(SkeletonizeApi, DiagonalCollinearPointsInRawModeAreValid) {
+  // The paper's octree graph of a diagonal line is no path (a large leaf
+  // touches several small ones); the result must still be valid, acyclic and
+  // on the line.
   const std::array<double, 3> origin{1, 2, 0}, dir{0.3, -0.5, 0.2};
   const Cloud cloud = LineCloud(origin, dir, 5);
-  for (const Mode& m : kModes) {
-    SCOPED_TRACE(m.name);
-    SkeletonizeOptions o;
-    o.raw = m.raw;
-    o.reduction = m.reduction;
-    auto r = skeletonize(View(cloud), o);
-    ASSERT_TRUE(r.ok()) << r.status();
-    ExpectWellFormed(*r);
-    ExpectOnLine(*r, origin, dir);
-    const SkeletonTopology topo = ComputeTopology(*r);
-    EXPECT_EQ(topo.cycles, 0u);
-    EXPECT_GE(topo.components, 1u);
-  }
+  SkeletonizeOptions o;
+  o.raw = true;
+  auto r = skeletonize(View(cloud), o);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ExpectWellFormed(*r);
+  ExpectOnLine(*r, origin, dir);
+  const SkeletonTopology topo = ComputeTopology(*r);
+  EXPECT_EQ(topo.cycles, 0u);
+  EXPECT_GE(topo.components, 1u);
 }
 
 TEST(SkeletonizeApi, CoplanarDiskIsOneComponent) {
@@ -375,13 +457,14 @@ TEST(SkeletonizeApi, StatsAreFilled) {
   ASSERT_TRUE(r.ok()) << r.status();
   const SkeletonStats& s = r->stats;
   EXPECT_EQ(s.points, 20000u);
-  EXPECT_EQ(s.max_points_per_leaf, 142u);  // ceil(sqrt(20000))
-  EXPECT_GT(s.leaves, 1u);
-  EXPECT_EQ(s.graph_vertices, s.leaves);
-  EXPECT_GT(s.graph_edges, 0u);
-  EXPECT_LE(s.graph_edges, s.candidate_edges);
-  EXPECT_GT(s.reduced_vertices, 0u);
-  EXPECT_LE(s.reduced_vertices, s.graph_vertices);
+  // Default pipeline: graph vertices are the working points (at most the
+  // cap; distinct points of a scan are each their own sample below it).
+  EXPECT_GT(s.graph_vertices, 19000u);
+  EXPECT_LE(s.graph_vertices, 20000u);
+  EXPECT_GT(s.graph_edges, s.graph_vertices);  // about ten neighbours each on a surface
+  EXPECT_GT(s.reduced_vertices, 1u);
+  EXPECT_LT(s.reduced_vertices, s.graph_vertices);
+  EXPECT_EQ(s.e_merges + s.v_merges, 0u);  // no E/V reduction
   EXPECT_GT(s.octree_depth, 0u);
   EXPECT_LE(s.octree_depth, 20u);
   EXPECT_EQ(s.skeleton_nodes, r->nodes.size());
@@ -389,7 +472,7 @@ TEST(SkeletonizeApi, StatsAreFilled) {
   const SkeletonTopology topo = ComputeTopology(*r);
   EXPECT_EQ(s.components, topo.components);
   EXPECT_EQ(s.cycles, topo.cycles);
-  EXPECT_LT(s.stray_points, s.points);
+  EXPECT_LT(s.stray_points, s.points / 100);
   for (double t : {s.seconds_validate, s.seconds_octree, s.seconds_graph, s.seconds_reduce,
                    s.seconds_refine, s.seconds_total}) {
     EXPECT_GE(t, 0);
@@ -398,14 +481,39 @@ TEST(SkeletonizeApi, StatsAreFilled) {
   EXPECT_GE(s.seconds_total, s.seconds_octree);
   ExpectWellFormed(*r);
 
-  SkeletonizeOptions o;
-  o.max_points_per_leaf = 37;
-  auto r2 = skeletonize(View(cloud), o);
+  // A lower cap: fewer working points, never more than the cap.
+  SkeletonizeOptions capped;
+  capped.sampling.max_working_points = 1000;
+  auto rc = skeletonize(View(cloud), capped);
+  ASSERT_TRUE(rc.ok()) << rc.status();
+  EXPECT_LE(rc->stats.graph_vertices, 1000u);
+  EXPECT_GT(rc->stats.graph_vertices, 100u);
+  EXPECT_EQ(rc->stats.points, 20000u);
+
+  // Raw: the paper's octree with K = ceil(sqrt(N)), or the K asked for.
+  SkeletonizeOptions raw;
+  raw.raw = true;
+  auto rr = skeletonize(View(cloud), raw);
+  ASSERT_TRUE(rr.ok()) << rr.status();
+  const SkeletonStats& p = rr->stats;
+  EXPECT_EQ(p.max_points_per_leaf, 142u);  // ceil(sqrt(20000))
+  EXPECT_GT(p.leaves, 1u);
+  EXPECT_EQ(p.graph_vertices, p.leaves);
+  EXPECT_GT(p.graph_edges, 0u);
+  EXPECT_LE(p.graph_edges, p.candidate_edges);
+  EXPECT_GT(p.reduced_vertices, 0u);
+  EXPECT_EQ(p.reduced_vertices + p.e_merges + p.v_merges, p.graph_vertices);
+  EXPECT_EQ(p.stray_points, 0u);
+  EXPECT_EQ(p.skeleton_nodes, p.reduced_vertices);
+  raw.octree.max_points_per_leaf = 37;
+  auto r2 = skeletonize(View(cloud), raw);
   ASSERT_TRUE(r2.ok());
   EXPECT_EQ(r2->stats.max_points_per_leaf, 37u);
-  EXPECT_GT(r2->stats.leaves, s.leaves);
+  EXPECT_GT(r2->stats.leaves, p.leaves);
 }
 
+// Labels are valid node indices or kNoNode, and each node's weight is the
+// number of points labelled with it (boundary nodes: none).
 void ExpectLabelsValid(const Skeleton& s, std::size_t n, std::size_t* no_node) {
   ASSERT_EQ(s.point_labels.size(), n);
   *no_node = 0;
@@ -419,7 +527,7 @@ void ExpectLabelsValid(const Skeleton& s, std::size_t n, std::size_t* no_node) {
     weight[l] += 1;
   }
   for (std::size_t i = 0; i < s.nodes.size(); ++i) {
-    EXPECT_GT(weight[i], 0) << "node " << i << " has no labelled point";
+    EXPECT_EQ(weight[i], s.nodes[i].weight) << "node " << i;
   }
 }
 
@@ -440,6 +548,18 @@ TEST(SkeletonizeApi, LabelsOnlyWhenAsked) {
   // Labels do not change the skeleton.
   ASSERT_EQ(with->nodes.size(), without->nodes.size());
   EXPECT_EQ(with->edges, without->edges);
+  // Every node of positive weight is a Reeb node; the others are boundary
+  // nodes, each between two weighted nodes.
+  std::vector<int> degree(with->nodes.size(), 0);
+  for (const auto& e : with->edges) {
+    ++degree[e[0]];
+    ++degree[e[1]];
+  }
+  for (std::size_t i = 0; i < with->nodes.size(); ++i) {
+    if (with->nodes[i].weight == 0) {
+      EXPECT_EQ(degree[i], 2) << "boundary node " << i;
+    }
+  }
 }
 
 TEST(SkeletonizeApi, LabelsWithOutliersMarkStrayPoints) {
@@ -460,10 +580,13 @@ TEST(SkeletonizeApi, LabelsWithOutliersMarkStrayPoints) {
   EXPECT_GE(no_node, r->stats.stray_points);
   // kNoNode only for stray points and dropped components: never most points.
   EXPECT_LT(no_node, n / 10);
-  // Surface points (the first 20000) are nearly all labelled.
-  std::size_t surface_unlabelled = 0;
+  // Surface points (the first 20000) are nearly all labelled, and most of the
+  // 200 outliers in the air are not.
+  std::size_t surface_unlabelled = 0, outliers_unlabelled = 0;
   for (std::size_t i = 0; i < 20000; ++i) surface_unlabelled += r->point_labels[i] == Skeleton::kNoNode;
+  for (std::size_t i = 20000; i < n; ++i) outliers_unlabelled += r->point_labels[i] == Skeleton::kNoNode;
   EXPECT_LT(surface_unlabelled, 200u);
+  EXPECT_GT(outliers_unlabelled, 150u);
 }
 
 TEST(SkeletonizeApi, RawModeLabelsEveryPoint) {
@@ -496,20 +619,46 @@ TEST(SkeletonizeApi, RawModeLabelsEveryPoint) {
   }
 }
 
-TEST(SkeletonizeApi, EVPairReductionWorks) {
-  const Cloud cloud = TubeScan(20000);
-  SkeletonizeOptions o;
-  o.reduction = SkeletonizeOptions::Reduction::kEVPairs;
-  auto r = skeletonize(View(cloud), o);
-  ASSERT_TRUE(r.ok()) << r.status();
-  ExpectWellFormed(*r);
-  EXPECT_GT(r->stats.e_merges + r->stats.v_merges, 0u);
-  EXPECT_EQ(r->stats.reduced_vertices + r->stats.e_merges + r->stats.v_merges, r->stats.graph_vertices);
-  EXPECT_GE(r->nodes.size(), 2u);
-  // The default reduction does no E/V merges.
-  auto slabs = skeletonize(View(cloud));
-  ASSERT_TRUE(slabs.ok());
-  EXPECT_EQ(slabs->stats.e_merges + slabs->stats.v_merges, 0u);
+TEST(SkeletonizeApi, RawModeIsThePapersPipelineExactly) {
+  // raw = true: octree with K = ceil(sqrt(N)), Eq. 2.2 octree graph, E/V
+  // reduction with the default readings, weighted centroids: nothing else.
+  for (synthetic::Shape shape : {synthetic::Shape::kTube, synthetic::Shape::kY}) {
+    SCOPED_TRACE(std::string(synthetic::ShapeName(shape)));
+    const Cloud cloud = TubeScan(12000, 9, shape);
+    for (std::uint32_t k : {0u, 25u}) {
+      SkeletonizeOptions o;
+      o.raw = true;
+      o.compute_labels = true;
+      o.octree.max_points_per_leaf = k;
+      auto got = skeletonize(View(cloud), o);
+      ASSERT_TRUE(got.ok()) << got.status();
+
+      OctreeOptions oo;
+      oo.max_points_per_leaf = k == 0 ? 110 : k;  // ceil(sqrt(12000)) = 110
+      auto tree = BuildOctree(View(cloud), oo, nullptr);
+      ASSERT_TRUE(tree.ok());
+      auto graph = BuildOctreeGraph(*tree, View(cloud), GraphOptions{}, nullptr);
+      ASSERT_TRUE(graph.ok());
+      auto reduced = ReduceGraph(*graph, ReductionOptions{}, nullptr);
+      ASSERT_TRUE(reduced.ok());
+      auto want = EmbedReducedGraph(View(cloud), *tree, *reduced, true, nullptr);
+      ASSERT_TRUE(want.ok());
+
+      EXPECT_EQ(got->stats.max_points_per_leaf, oo.max_points_per_leaf);
+      EXPECT_EQ(got->stats.leaves, tree->leaves.size());
+      EXPECT_EQ(got->stats.graph_edges, graph->edges.size());
+      EXPECT_EQ(got->stats.e_merges, reduced->e_merges);
+      EXPECT_EQ(got->stats.v_merges, reduced->v_merges);
+      ASSERT_EQ(got->nodes.size(), reduced->moments.size());
+      for (std::size_t v = 0; v < got->nodes.size(); ++v) {
+        EXPECT_EQ(got->nodes[v].position, reduced->moments[v].mean) << "node " << v;
+        EXPECT_EQ(got->nodes[v].weight, reduced->moments[v].count) << "node " << v;
+        EXPECT_EQ(got->nodes[v].radius, want->nodes[v].radius) << "node " << v;
+      }
+      EXPECT_EQ(got->edges, reduced->edges);
+      EXPECT_EQ(got->point_labels, want->point_labels);
+    }
+  }
 }
 
 // ---- Cancellation and progress ---------------------------------------------
@@ -576,8 +725,7 @@ TEST(SkeletonizeApi, CancelFromAnotherThreadWhileRunning) {
   });
   SkeletonizeOptions o;
   o.raw = true;
-  o.reduction = SkeletonizeOptions::Reduction::kEVPairs;
-  o.max_points_per_leaf = 8;  // a large graph: the reduction takes a while
+  o.octree.max_points_per_leaf = 8;  // a large graph: the reduction takes a while
   auto r = skeletonize(View(cloud), o, &control);
   canceller.join();
   EXPECT_TRUE(r.ok() || r.status().code() == absl::StatusCode::kCancelled) << r.status();
@@ -592,7 +740,7 @@ TEST(SkeletonizeApi, ProgressPhasesInOrder) {
     RunControl control([&](Phase phase, double fraction) { reports.push_back({phase, fraction}); });
     SkeletonizeOptions o;
     o.raw = raw;
-    o.max_points_per_leaf = raw ? 6 : 0;  // many merges: intermediate reduce reports
+    o.octree.max_points_per_leaf = raw ? 6 : 0;  // many merges: intermediate reduce reports
     auto r = skeletonize(View(cloud), o, &control);
     ASSERT_TRUE(r.ok()) << r.status();
     ASSERT_FALSE(reports.empty());
@@ -640,20 +788,22 @@ TEST(SkeletonizeApi, ShuffledInputGivesTheSameSkeleton) {
   struct Case {
     synthetic::Shape shape;
     bool raw;
-    SkeletonizeOptions::Reduction reduction;
+    std::uint64_t points;
+    std::uint32_t max_working_points;  // 0: default
   };
   const Case cases[] = {
-      {synthetic::Shape::kTube, false, SkeletonizeOptions::Reduction::kGeodesicSlabs},
-      {synthetic::Shape::kY, false, SkeletonizeOptions::Reduction::kGeodesicSlabs},
-      {synthetic::Shape::kGenus2, false, SkeletonizeOptions::Reduction::kGeodesicSlabs},
-      {synthetic::Shape::kY, false, SkeletonizeOptions::Reduction::kEVPairs},
-      {synthetic::Shape::kRing, true, SkeletonizeOptions::Reduction::kEVPairs},
+      {synthetic::Shape::kTube, false, 20000, 0},
+      {synthetic::Shape::kY, false, 20000, 0},
+      {synthetic::Shape::kGenus2, false, 20000, 0},
+      // Above the cap: samples are cell centroids.
+      {synthetic::Shape::kTree, false, 30000, 4096},
+      {synthetic::Shape::kRing, true, 20000, 0},
   };
   for (const Case& c : cases) {
-    SCOPED_TRACE(std::string(synthetic::ShapeName(c.shape)) + (c.raw ? " raw" : "") +
-                 (c.reduction == SkeletonizeOptions::Reduction::kEVPairs ? " ev" : " slabs"));
+    SCOPED_TRACE(std::string(synthetic::ShapeName(c.shape)) + (c.raw ? " raw" : "") + " cap " +
+                 std::to_string(c.max_working_points));
     synthetic::ScanOptions so;
-    so.points = 20000;
+    so.points = c.points;
     so.seed = 4;
     so.noise = 0.05;
     so.outliers = 0.005;
@@ -662,12 +812,15 @@ TEST(SkeletonizeApi, ShuffledInputGivesTheSameSkeleton) {
     const Cloud shuffled = testing_util::Shuffled(cloud, 99, &perm);
     SkeletonizeOptions o;
     o.raw = c.raw;
-    o.reduction = c.reduction;
+    if (c.max_working_points) o.sampling.max_working_points = c.max_working_points;
     o.compute_labels = true;
     auto a = skeletonize(View(cloud), o);
     auto b = skeletonize(View(shuffled), o);
     ASSERT_TRUE(a.ok()) << a.status();
     ASSERT_TRUE(b.ok()) << b.status();
+    if (c.max_working_points) {
+      EXPECT_LE(a->stats.graph_vertices, c.max_working_points);
+    }
     ExpectIdentical(*a, *b);
     // Labels follow their points.
     ASSERT_EQ(b->point_labels.size(), perm.size());
@@ -682,15 +835,19 @@ TEST(SkeletonizeApi, ShuffledInputGivesTheSameSkeleton) {
   }
 }
 
-TEST(SkeletonizeApi, RunFromAnotherThreadIsIdentical) {
+TEST(SkeletonizeApi, RunsOnOtherThreadsAreIdentical) {
   const Cloud cloud = TubeScan(20000, 6, synthetic::Shape::kY);
   auto a = skeletonize(View(cloud));
-  absl::StatusOr<Skeleton> b;
-  std::thread t([&] { b = skeletonize(View(cloud)); });
-  t.join();
   ASSERT_TRUE(a.ok());
-  ASSERT_TRUE(b.ok());
-  ExpectIdentical(*a, *b);
+  // Two runs at once on other threads, sharing the input.
+  std::vector<absl::StatusOr<Skeleton>> results(2);
+  std::vector<std::thread> threads;
+  for (auto& r : results) threads.emplace_back([&cloud, &r] { r = skeletonize(View(cloud)); });
+  for (std::thread& t : threads) t.join();
+  for (const auto& r : results) {
+    ASSERT_TRUE(r.ok()) << r.status();
+    ExpectIdentical(*a, *r);
+  }
 }
 
 }  // namespace

@@ -85,9 +85,11 @@ std::string Describe(const ScanRun& run) {
          " nodes=" + std::to_string(run.skeleton.nodes.size());
 }
 
+constexpr double kNoMeanLimit = std::numeric_limits<double>::infinity();
+
 // The skeleton lies inside the tubes (radius 1, twigs thinner): every node is
-// within one radius of the true curve and on average much closer; and every
-// part of the true skeleton has a node near it.
+// within two radii of the true curve and on average much closer (mean_limit);
+// and every part of the true skeleton has a node near it.
 void ExpectCentredAndCovering(const ScanRun& run, double mean_limit, double coverage_radius) {
   ASSERT_FALSE(run.skeleton.nodes.empty());
   double sum = 0, worst = 0;
@@ -126,75 +128,56 @@ class TopologyTest : public ::testing::TestWithParam<std::tuple<int, std::uint64
  protected:
   const Condition& condition() const { return kConditions[std::get<0>(GetParam())]; }
   std::uint64_t seed() const { return std::get<1>(GetParam()); }
-  // Shape/condition pairs where the topology is known not to hold on every
-  // seed yet (measured rates in bench/RESULTS.md, "Topology on synthetic
-  // scans"): there only the invariants are asserted, one component and every
-  // node near the shape (within 2.5 radii of the true curve).
-  bool KnownWeak(Shape shape) const {
-    const std::string c = condition().name;
-    switch (shape) {
-      case Shape::kY: return c == "one_sided";
-      case Shape::kGenus2: return c == "rotated";
-      case Shape::kTree: return c == "noise" || c == "one_sided" || c == "rotated";
-      default: return false;
-    }
-  }
-  void ExpectInvariantsOnly(const ScanRun& run) {
-    EXPECT_EQ(run.topology.components, 1u) << Describe(run);
-    for (const SkeletonNode& n : run.skeleton.nodes) {
-      EXPECT_LT(DistanceToCurves(n.position, run.scan.truth), 2.5);
-    }
+  // One-sided scans: the centredness of the nodes is checked on its own, in
+  // OneSided.* below, so that a miss there does not hide the topology here.
+  double MeanLimit(double limit) const {
+    return std::string(condition().name) == "one_sided" ? kNoMeanLimit : limit;
   }
 };
 
 TEST_P(TopologyTest, TubeIsOnePathWithTwoEnds) {
   const ScanRun run = Skeletonize(Shape::kTube, condition(), seed());
-  if (KnownWeak(Shape::kTube)) return ExpectInvariantsOnly(run);
   EXPECT_EQ(run.topology.components, 1u) << Describe(run);
   EXPECT_EQ(run.topology.cycles, 0u) << Describe(run);
   EXPECT_EQ(run.topology.endpoints, 2u) << Describe(run);
   EXPECT_EQ(run.topology.junctions, 0u) << Describe(run);
-  ExpectCentredAndCovering(run, 0.3, 2.0);
+  ExpectCentredAndCovering(run, MeanLimit(0.3), 2.0);
 }
 
 TEST_P(TopologyTest, RingIsOneCycle) {
   const ScanRun run = Skeletonize(Shape::kRing, condition(), seed());
-  if (KnownWeak(Shape::kRing)) return ExpectInvariantsOnly(run);
   EXPECT_EQ(run.topology.components, 1u) << Describe(run);
   EXPECT_EQ(run.topology.cycles, 1u) << Describe(run);
   EXPECT_EQ(run.topology.endpoints, 0u) << Describe(run);
-  ExpectCentredAndCovering(run, 0.3, 2.0);
+  ExpectCentredAndCovering(run, MeanLimit(0.3), 2.0);
 }
 
 TEST_P(TopologyTest, YHasThreeEndsAndOneJunction) {
   const ScanRun run = Skeletonize(Shape::kY, condition(), seed());
-  if (KnownWeak(Shape::kY)) return ExpectInvariantsOnly(run);
   EXPECT_EQ(run.topology.components, 1u) << Describe(run);
   EXPECT_EQ(run.topology.cycles, 0u) << Describe(run);
   EXPECT_EQ(run.topology.endpoints, 3u) << Describe(run);
   EXPECT_EQ(run.topology.junctions, 1u) << Describe(run);
-  ExpectCentredAndCovering(run, 0.35, 2.0);
+  ExpectCentredAndCovering(run, MeanLimit(0.35), 2.0);
 }
 
 TEST_P(TopologyTest, Genus2HasTwoCycles) {
   const ScanRun run = Skeletonize(Shape::kGenus2, condition(), seed());
-  if (KnownWeak(Shape::kGenus2)) return ExpectInvariantsOnly(run);
   EXPECT_EQ(run.topology.components, 1u) << Describe(run);
   EXPECT_EQ(run.topology.cycles, 2u) << Describe(run);
   EXPECT_EQ(run.topology.endpoints, 0u) << Describe(run);
-  ExpectCentredAndCovering(run, 0.35, 2.0);
+  ExpectCentredAndCovering(run, MeanLimit(0.35), 2.0);
 }
 
 TEST_P(TopologyTest, TreeEndsAtItsTips) {
   const ScanRun run = Skeletonize(Shape::kTree, condition(), seed());
-  if (KnownWeak(Shape::kTree)) return ExpectInvariantsOnly(run);
   EXPECT_EQ(run.topology.components, 1u) << Describe(run);
   EXPECT_EQ(run.topology.cycles, 0u) << Describe(run);
   EXPECT_EQ(int(run.topology.endpoints), run.scan.truth.endpoints) << Describe(run);
   // Two branch points close together may come out as one node of degree 4.
   EXPECT_LE(int(run.topology.junctions), run.scan.truth.junctions) << Describe(run);
   EXPECT_GE(int(run.topology.junctions), run.scan.truth.junctions - 1) << Describe(run);
-  ExpectCentredAndCovering(run, 0.35, 2.0);
+  ExpectCentredAndCovering(run, MeanLimit(0.35), 2.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -205,38 +188,47 @@ INSTANTIATE_TEST_SUITE_P(
              std::to_string(std::get<1>(param_info.param));
     });
 
-// Recentring (beyond the paper): on a one-sided scan the centroid of each
-// cross-section lies about 0.64 r off the axis; the default output does not.
-TEST(Recentering, OneSidedTubeStaysOnTheAxis) {
+// One-sided scans (issue 8: "one-sided scans ... hold"): the centroid of a
+// half cross-section lies about 0.64 r off the axis; the skeleton should not.
+TEST(OneSided, TubeStaysOnTheAxis) {
   synthetic::ScanOptions o;
   o.points = 100000;
   o.one_sided = true;
   const synthetic::Scan scan = synthetic::GenerateScan(Shape::kTube, o);
-  const PointCloudView view{scan.xyz.data(), scan.xyz.size() / 3};
-  SkeletonizeOptions with, without;
-  without.recenter = false;
-  auto a = skeletonize(view, with);
-  auto b = skeletonize(view, without);
-  ASSERT_TRUE(a.ok() && b.ok());
-  auto mean_offset = [&](const Skeleton& sk) {
-    double sum = 0;
-    for (const auto& n : sk.nodes) sum += DistanceToCurves(n.position, scan.truth);
-    return sum / double(sk.nodes.size());
-  };
+  auto a = skeletonize({scan.xyz.data(), scan.xyz.size() / 3});
+  ASSERT_TRUE(a.ok());
   // Median over nodes: the two end nodes stand for partial cross-sections.
-  auto median_offset = [&](const Skeleton& sk) {
-    std::vector<double> d;
-    for (const auto& n : sk.nodes) d.push_back(DistanceToCurves(n.position, scan.truth));
-    std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
-    return d[d.size() / 2];
-  };
-  EXPECT_LT(median_offset(*a), 0.15);
-  EXPECT_GT(median_offset(*b), 0.45);
-  EXPECT_LT(mean_offset(*a), mean_offset(*b));
-  // The radius estimate follows the tube radius (1) within 20%.
+  std::vector<double> d;
+  for (const auto& n : a->nodes) d.push_back(DistanceToCurves(n.position, scan.truth));
+  std::nth_element(d.begin(), d.begin() + d.size() / 2, d.end());
+  EXPECT_LT(d[d.size() / 2], 0.15) << "median distance of the nodes from the axis (radius 1)";
+  // The radius estimate follows the tube radius (1) within 20%, over the
+  // nodes that absorbed points.
   double radius = 0;
-  for (const auto& n : a->nodes) radius += n.radius;
-  EXPECT_NEAR(radius / double(a->nodes.size()), 1.0, 0.2);
+  int weighted = 0;
+  for (const auto& n : a->nodes) {
+    if (n.weight == 0) continue;
+    radius += n.radius;
+    ++weighted;
+  }
+  ASSERT_GT(weighted, 0);
+  EXPECT_NEAR(radius / weighted, 1.0, 0.2);
+}
+
+// The centredness the scan conditions above ask of the other conditions, on
+// one-sided scans of every shape (mean distance of the nodes from the true
+// curve, tube radius 1).
+TEST(OneSided, EveryShapeIsCentred) {
+  for (Shape shape : {Shape::kTube, Shape::kRing, Shape::kY, Shape::kGenus2, Shape::kTree}) {
+    SCOPED_TRACE(std::string(synthetic::ShapeName(shape)));
+    const ScanRun run = Skeletonize(shape, kConditions[4], 1);
+    ASSERT_STREQ(kConditions[4].name, "one_sided");
+    ASSERT_FALSE(run.skeleton.nodes.empty());
+    double sum = 0;
+    for (const SkeletonNode& n : run.skeleton.nodes) sum += DistanceToCurves(n.position, run.scan.truth);
+    const double limit = shape == Shape::kTube || shape == Shape::kRing ? 0.3 : 0.35;
+    EXPECT_LT(sum / double(run.skeleton.nodes.size()), limit) << Describe(run);
+  }
 }
 
 // The paper's plain output is always available: E/V reduction, centroids.

@@ -35,8 +35,8 @@ struct ReebGraphOptions {
   // because the surface is. 0 disables. Valid: 0 .. 1.
   double gap_fill_straightness = 0.9;
   // Connected components of the neighbour graph holding less than this
-  // fraction of the points (a cluster of stray points) get no nodes. Valid:
-  // 0 .. 1.
+  // fraction of the points (a cluster of stray points) get no nodes; the
+  // heaviest component is always kept. Valid: 0 .. 1.
   double min_component_fraction = 0.01;
 };
 
