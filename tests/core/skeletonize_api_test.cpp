@@ -426,6 +426,31 @@ TEST(SkeletonizeApi, DiagonalCollinearPointsInRawModeAreValid) {
   EXPECT_GE(topo.components, 1u);
 }
 
+// Valid input is never refused: a cloud of many small separate clusters (each
+// below reeb.min_component_fraction of the points) still gets a skeleton.
+TEST(SkeletonizeApi, ScatteredSmallClustersGiveASkeleton) {
+  std::mt19937_64 rng(12);
+  std::normal_distribution<double> g(0, 0.01);
+  Cloud cloud;
+  for (int cx = 0; cx < 15; ++cx) {
+    for (int cy = 0; cy < 15; ++cy) {
+      for (int i = 0; i < 20; ++i) {
+        cloud.insert(cloud.end(), {float(cx + g(rng)), float(cy + g(rng)), float(g(rng))});
+      }
+    }
+  }
+  for (bool raw : {false, true}) {
+    SCOPED_TRACE(raw ? "raw" : "default");
+    SkeletonizeOptions o;
+    o.raw = raw;
+    o.compute_labels = true;
+    auto r = skeletonize(View(cloud), o);
+    ASSERT_TRUE(r.ok()) << r.status();
+    ExpectWellFormed(*r);
+    EXPECT_GE(r->nodes.size(), 1u);
+  }
+}
+
 TEST(SkeletonizeApi, CoplanarDiskIsOneComponent) {
   std::mt19937_64 rng(6);
   std::uniform_real_distribution<double> u(-1, 1);
@@ -580,13 +605,20 @@ TEST(SkeletonizeApi, LabelsWithOutliersMarkStrayPoints) {
   EXPECT_GE(no_node, r->stats.stray_points);
   // kNoNode only for stray points and dropped components: never most points.
   EXPECT_LT(no_node, n / 10);
-  // Surface points (the first 20000) are nearly all labelled, and most of the
-  // 200 outliers in the air are not.
-  std::size_t surface_unlabelled = 0, outliers_unlabelled = 0;
+  // Surface points (the first 20000) are nearly all labelled; outliers in the
+  // air, farther than 0.6 (about 3.5 spacings) from the surface, are not.
+  std::size_t surface_unlabelled = 0, far = 0, far_labelled = 0;
   for (std::size_t i = 0; i < 20000; ++i) surface_unlabelled += r->point_labels[i] == Skeleton::kNoNode;
-  for (std::size_t i = 20000; i < n; ++i) outliers_unlabelled += r->point_labels[i] == Skeleton::kNoNode;
+  for (std::size_t i = 20000; i < n; ++i) {
+    const double x = cloud[3 * i], y = cloud[3 * i + 1], z = cloud[3 * i + 2];
+    const double to_surface = std::abs(std::hypot(std::hypot(x, y) - 6, z) - 1);  // ring: R 6, r 1
+    if (to_surface < 0.6) continue;
+    ++far;
+    far_labelled += r->point_labels[i] != Skeleton::kNoNode;
+  }
   EXPECT_LT(surface_unlabelled, 200u);
-  EXPECT_GT(outliers_unlabelled, 150u);
+  EXPECT_GT(far, 50u);
+  EXPECT_EQ(far_labelled, 0u) << "of " << far << " outliers far from the surface";
 }
 
 TEST(SkeletonizeApi, RawModeLabelsEveryPoint) {
