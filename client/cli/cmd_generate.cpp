@@ -20,6 +20,9 @@ const char kGenerateHelp[] =
     "  tube    straight tube (2 ends)         ring    torus (1 cycle)\n"
     "  y       three arms from one junction   genus2  two fused tori (2 cycles)\n"
     "  tree    trunk, branches and twigs (6 tips)\n"
+    "  windows 2x2 window frame (4 cycles)    eight_bridge  two rings and a bar (2 cycles)\n"
+    "  pretzel three fused tori (3 cycles)    tree3   3-level tree, short twigs (8 tips)\n"
+    "  plate   plate with 3x3 holes (9 cycles)\n"
     "The format of CLOUD follows its extension (.ply .xyz .txt .csv .pcd .las).\n"
     "\n"
     "Options:\n"
@@ -101,7 +104,9 @@ int RunGenerate(const std::vector<std::string>& argv) {
     std::fputs(kGenerateHelp, stdout);
     return kExitOk;
   }
-  if (args.positionals().empty()) return UsageError(kCmd, "missing SHAPE (tube, ring, y, genus2 or tree)");
+  if (args.positionals().empty())
+    return UsageError(kCmd, "missing SHAPE (tube, ring, y, genus2, tree, windows, eight_bridge, "
+                            "pretzel, tree3 or plate)");
   if (args.positionals().size() > 1)
     return UsageError(kCmd, absl::StrCat("unexpected argument '", args.positionals()[1], "'"));
   auto shape = synthetic::ParseShape(args.positionals()[0]);

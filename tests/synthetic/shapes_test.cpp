@@ -13,8 +13,19 @@ namespace ogskel::synthetic {
 namespace {
 
 using Vec3 = std::array<double, 3>;
-constexpr Shape kAllShapes[] = {Shape::kTube, Shape::kRing, Shape::kY, Shape::kGenus2,
-                                Shape::kTree};
+
+// How far beyond the tube radius points may lie from the truth: the genus-2
+// and pretzel truths are theta graphs whose bridges lie up to r/4 from the
+// centre circles the tori were made of; the plate's truth is the lattice
+// between its holes (a point beside a hole lies up to 1.52 r from it).
+double Slack(Shape shape) {
+  switch (shape) {
+    case Shape::kGenus2:
+    case Shape::kPretzel: return 0.26;
+    case Shape::kPlate: return 0.53;
+    default: return 1e-5;
+  }
+}
 
 Vec3 Point(const Scan& s, std::size_t i) {
   return {s.xyz[3 * i], s.xyz[3 * i + 1], s.xyz[3 * i + 2]};
@@ -94,9 +105,7 @@ TEST_P(AllShapes, PointsLieOnTheTubeAroundTheTruth) {
   o.points = 4000;
   o.radius = 0.5;
   const Scan s = GenerateScan(GetParam(), o);
-  // The genus-2 truth is a theta graph whose bridge lies up to r/4 from the
-  // centre circles the tori were made of.
-  const double slack = GetParam() == Shape::kGenus2 ? 0.26 : 1e-5;
+  const double slack = Slack(GetParam());
   double min_d = 1e300, max_d = 0;
   for (std::size_t i = 0; i < Count(s); ++i) {
     const double d = TruthDistance(s.truth, Point(s, i));
@@ -104,9 +113,11 @@ TEST_P(AllShapes, PointsLieOnTheTubeAroundTheTruth) {
     max_d = std::max(max_d, d);
   }
   EXPECT_LE(max_d, o.radius * (1 + slack));
-  if (GetParam() == Shape::kTube || GetParam() == Shape::kRing || GetParam() == Shape::kY) {
+  const Shape sh = GetParam();
+  if (sh == Shape::kTube || sh == Shape::kRing || sh == Shape::kY || sh == Shape::kWindows ||
+      sh == Shape::kEightBridge) {
     EXPECT_GE(min_d, o.radius * (1 - 1e-5));  // constant radius: exactly on the surface
-  } else if (GetParam() == Shape::kTree) {
+  } else if (sh == Shape::kTree || sh == Shape::kTree3) {
     EXPECT_GE(min_d, o.radius * 0.3);  // twigs are thinner
   }
 }
@@ -116,7 +127,7 @@ TEST_P(AllShapes, NoiseStaysWithinABoundOfTheSurface) {
   o.points = 4000;
   o.noise = 0.05;
   const Scan s = GenerateScan(GetParam(), o);
-  const double slack = GetParam() == Shape::kGenus2 ? 0.26 : 0.0;
+  const double slack = Slack(GetParam());
   double sum_sq = 0;
   for (std::size_t i = 0; i < Count(s); ++i) {
     const double d = TruthDistance(s.truth, Point(s, i));
@@ -146,8 +157,89 @@ TEST_P(AllShapes, TruthCountsAreConsistent) {
       EXPECT_GE(s.truth.junctions, 2);
       EXPECT_EQ(s.truth.endpoints, s.truth.junctions + 2);  // a tree of degree-3 junctions
       break;
+    case Shape::kWindows: EXPECT_EQ(std::tie(s.truth.cycles, s.truth.endpoints, s.truth.junctions),
+                                    std::make_tuple(4, 0, 5)); break;
+    case Shape::kEightBridge:
+      EXPECT_EQ(std::tie(s.truth.cycles, s.truth.endpoints, s.truth.junctions), std::make_tuple(2, 0, 2));
+      break;
+    case Shape::kPretzel: EXPECT_EQ(std::tie(s.truth.cycles, s.truth.endpoints, s.truth.junctions),
+                                    std::make_tuple(3, 0, 4)); break;
+    case Shape::kTree3: EXPECT_EQ(std::tie(s.truth.cycles, s.truth.endpoints, s.truth.junctions),
+                                  std::make_tuple(0, 9, 7)); break;
+    case Shape::kPlate: EXPECT_EQ(std::tie(s.truth.cycles, s.truth.endpoints, s.truth.junctions),
+                                  std::make_tuple(9, 0, 12)); break;
   }
   for (const auto& c : s.truth.curves) EXPECT_GE(c.size(), 2u);
+}
+
+// The truth curves, as a graph whose nodes are their (shared) end points, have
+// the cycles, endpoints and junctions the truth states.
+TEST_P(AllShapes, TruthGraphHasTheStatedTopology) {
+  ScanOptions o;
+  o.points = 10;
+  const GroundTruth t = GenerateScan(GetParam(), o).truth;
+  std::vector<Vec3> nodes;
+  auto node_of = [&](const Vec3& p) {
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      if (std::hypot(p[0] - nodes[i][0], p[1] - nodes[i][1], p[2] - nodes[i][2]) < 1e-6) return i;
+    }
+    nodes.push_back(p);
+    return nodes.size() - 1;
+  };
+  std::vector<std::array<std::size_t, 2>> edges;
+  for (const auto& c : t.curves) edges.push_back({node_of(c.front()), node_of(c.back())});
+  std::vector<int> degree(nodes.size(), 0);
+  std::vector<std::size_t> parent(nodes.size());
+  for (std::size_t i = 0; i < parent.size(); ++i) parent[i] = i;
+  auto find = [&](std::size_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  std::size_t components = nodes.size();
+  for (const auto& e : edges) {
+    ++degree[e[0]];
+    ++degree[e[1]];
+    const std::size_t a = find(e[0]), b = find(e[1]);
+    if (a != b) {
+      parent[a] = b;
+      --components;
+    }
+  }
+  EXPECT_EQ(components, 1u);
+  EXPECT_EQ(int(edges.size() - nodes.size() + components), t.cycles);
+  EXPECT_EQ(int(std::count(degree.begin(), degree.end(), 1)), t.endpoints);
+  EXPECT_EQ(int(std::count_if(degree.begin(), degree.end(), [](int d) { return d >= 3; })), t.junctions);
+}
+
+TEST(Plate, PointsLieOnThePlateOutsideItsHoles) {
+  ScanOptions o;
+  o.points = 6000;
+  const Scan s = GenerateScan(Shape::kPlate, o);
+  ASSERT_EQ(Count(s), 6000u);
+  int faces = 0, sides = 0, walls = 0;
+  for (std::size_t i = 0; i < Count(s); ++i) {
+    const Vec3 p = Point(s, i);
+    ASSERT_LE(std::abs(p[0]), 7.5 + 1e-5);
+    ASSERT_LE(std::abs(p[1]), 7.5 + 1e-5);
+    ASSERT_LE(std::abs(p[2]), 0.5 + 1e-5);
+    double hole = 1e300;  // distance from the nearest hole axis
+    for (int a = -1; a <= 1; ++a) {
+      for (int b = -1; b <= 1; ++b) hole = std::min(hole, std::hypot(p[0] - 5 * a, p[1] - 5 * b));
+    }
+    ASSERT_GE(hole, 1.5 - 1e-5) << "point " << i << " inside a hole";
+    if (std::abs(std::abs(p[2]) - 0.5) < 1e-5) {
+      ++faces;
+    } else if (std::abs(std::abs(p[0]) - 7.5) < 1e-5 || std::abs(std::abs(p[1]) - 7.5) < 1e-5) {
+      ++sides;
+    } else {
+      EXPECT_NEAR(hole, 1.5, 1e-5);
+      ++walls;
+    }
+  }
+  // Area-uniform: faces 322.8, sides 60, hole walls 84.8 of 467.6.
+  EXPECT_NEAR(faces / 6000.0, 322.8 / 467.6, 0.03);
+  EXPECT_NEAR(sides / 6000.0, 60.0 / 467.6, 0.02);
+  EXPECT_NEAR(walls / 6000.0, 84.8 / 467.6, 0.02);
 }
 
 // The outward normal of a constant-radius tube at p points from the closest truth point.

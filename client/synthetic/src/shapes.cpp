@@ -1,6 +1,6 @@
-// Synthetic scans: each shape is a union of capsules (tubes of constant radius
-// around straight segments, closed by hemispheres) laid along known centre
-// curves. The surface of a union of capsules is sampled area-uniformly by
+// Synthetic scans: each shape but the plate is a union of capsules (tubes of
+// constant radius around straight segments, closed by hemispheres) laid along
+// known centre curves. The surface of a union of capsules is sampled area-uniformly by
 // picking a capsule with probability proportional to its surface area, a
 // uniform point on it, and dropping the point when it lies strictly inside any
 // other capsule. Every random decision comes from its own xoshiro256** stream,
@@ -143,8 +143,17 @@ double SegmentDistance(const Vec3& p, const Vec3& a, const Vec3& b) {
   return Norm(Sub(p, Add(a, Scale(d, t))));
 }
 
+// A flat plate |x|, |y| <= half_width, |z| <= half_thickness with round
+// through-holes (axis along z): the one shape that is not a union of capsules.
+struct Plate {
+  bool active = false;
+  double half_width = 0, half_thickness = 0, hole_radius = 0;
+  std::vector<std::array<double, 2>> holes;  // centres
+};
+
 struct Model {
   std::vector<Capsule> capsules;
+  Plate plate;
   GroundTruth truth;  // object frame
   int main_axis = 0;  // density gradient axis
 };
@@ -281,6 +290,193 @@ Model BuildTree(double r, std::uint64_t seed) {
   return m;
 }
 
+// Straight bars along a lattice: x = x_i for every y in [lo, hi] and y = x_i
+// for every x in [lo, hi]. Truth: the lattice's segments between crossings.
+Model BuildLattice(const std::vector<double>& lines, double r) {
+  Model m;
+  const double lo = lines.front(), hi = lines.back();
+  for (double c : lines) {
+    AddTube(m, {{c, lo, 0}, {c, hi, 0}}, r);
+    AddTube(m, {{lo, c, 0}, {hi, c, 0}}, r);
+  }
+  for (double c : lines) {
+    for (std::size_t i = 0; i + 1 < lines.size(); ++i) {
+      m.truth.curves.push_back({{c, lines[i], 0}, {c, lines[i + 1], 0}});
+      m.truth.curves.push_back({{lines[i], c, 0}, {lines[i + 1], c, 0}});
+    }
+  }
+  const int k = static_cast<int>(lines.size()) - 1;  // windows per side
+  m.truth.cycles = k * k;
+  m.truth.junctions = (k - 1) * (k - 1) + 4 * (k - 1);  // inner crossings, T's on the border
+  return m;
+}
+
+// A 2x2 window frame: bars of radius r at -6r, 0, 6r (windows 4r wide).
+Model BuildWindows(double r) { return BuildLattice({-6 * r, 0, 6 * r}, r); }
+
+// Two separate rings (major radius 4r) joined by a straight bar of length 4r
+// between their centre circles (the rings' surfaces are 2r apart).
+Model BuildEightBridge(double r) {
+  Model m;
+  const double big = 4 * r, c = big + 2 * r;
+  const std::vector<Vec3> left = Circle({-c, 0, 0}, big, kCircleSegments);
+  const std::vector<Vec3> right = Circle({c, 0, 0}, big, kCircleSegments);
+  const std::vector<Vec3> bar = {{-2 * r, 0, 0}, {2 * r, 0, 0}};
+  AddTube(m, left, r);
+  AddTube(m, right, r);
+  AddTube(m, bar, r);
+  // The circles start at angle 0 (left: at the bar's end; right: opposite).
+  std::vector<Vec3> right_from_bar = Arc({c, 0, 0}, big, kPi, 3 * kPi, kCircleSegments);
+  m.truth.curves = {left, right_from_bar, bar};
+  m.truth.cycles = 2;
+  m.truth.junctions = 2;
+  return m;
+}
+
+// Three tori (major radius 5r) fused in a row like genus2's two: genus 3. The
+// truth is a chain of two theta graphs: the outer arcs of the end rings, the
+// upper and lower arcs of the middle one and two short bridges at the fusions.
+Model BuildPretzel(double r) {
+  Model m;
+  const double big = 5 * r;
+  const double half = big - 0.25 * r;  // centres at -2 half, 0, 2 half; fusions at +-half
+  for (int k = -1; k <= 1; ++k) AddTube(m, Circle({2 * half * k, 0, 0}, big, kCircleSegments), r);
+  const double t0 = std::acos(half / big);
+  const double h = big * std::sin(t0);
+  const Vec3 lt{-half, h, 0}, lb{-half, -h, 0}, rt{half, h, 0}, rb{half, -h, 0};
+  std::vector<Vec3> left = Arc({-2 * half, 0, 0}, big, t0, 2 * kPi - t0, 96);
+  left.front() = lt;
+  left.back() = lb;
+  std::vector<Vec3> right = Arc({2 * half, 0, 0}, big, kPi - t0, -(kPi - t0), 96);
+  right.front() = rt;
+  right.back() = rb;
+  std::vector<Vec3> top = Arc({0, 0, 0}, big, t0, kPi - t0, 48);
+  top.front() = rt;
+  top.back() = lt;
+  std::vector<Vec3> bottom = Arc({0, 0, 0}, big, kPi + t0, 2 * kPi - t0, 48);
+  bottom.front() = lb;
+  bottom.back() = rb;
+  std::vector<Vec3> bridge_l, bridge_r;
+  for (int i = 0; i <= 4; ++i) {
+    bridge_l.push_back({-half, h - 2 * h * i / 4, 0});
+    bridge_r.push_back({half, h - 2 * h * i / 4, 0});
+  }
+  m.truth.curves = {left, right, top, bottom, bridge_l, bridge_r};
+  m.truth.cycles = 3;
+  m.truth.junctions = 4;
+  return m;
+}
+
+// A binary tree of three levels above the trunk, in the XY plane with small
+// out-of-plane tilts: trunk (r, 6r), two branches (0.72r, 6r), four
+// sub-branches (0.52r, 4r), eight twigs (0.37r, 1.4r: shorter than two of their
+// diameters). 8 tips + the trunk base, 7 junctions. The layout jitters a little
+// with the seed.
+Model BuildTree3(double r, std::uint64_t seed) {
+  Model m;
+  m.main_axis = 1;
+  Rng rng(seed, kLayoutStream);
+  auto deg = [](double d) { return d * kPi / 180; };
+  const double lengths[] = {6 * r, 4 * r, 1.4 * r};
+  const double radii[] = {0.72 * r, 0.52 * r, 0.37 * r};
+  const double spreads[] = {35, 30, 32};
+  int tips = 0, junctions = 0;
+  auto grow = [&](auto&& self, const Vec3& start, double angle, int level) -> void {
+    const double tilt = rng.Uniform(-0.15, 0.15);
+    const Vec3 dir = Normalized({std::sin(angle), std::cos(angle), tilt});
+    const Vec3 end = Add(start, Scale(dir, lengths[level]));
+    AddTube(m, {start, end}, radii[level]);
+    m.truth.curves.push_back({start, end});
+    if (level == 2) {
+      ++tips;
+      return;
+    }
+    ++junctions;
+    const double spread = deg(spreads[level + 1] + rng.Uniform(-3, 3));
+    for (int side : {-1, 1}) self(self, end, angle + side * spread, level + 1);
+  };
+  const Vec3 base{0, 0, 0}, top{0, 6 * r, 0};
+  AddTube(m, {base, top}, r);
+  m.truth.curves.push_back({base, top});
+  ++junctions;  // the trunk's fork
+  for (int side : {-1, 1}) grow(grow, top, side * deg(spreads[0] + rng.Uniform(-3, 3)), 0);
+  m.truth.endpoints = tips + 1;
+  m.truth.junctions = junctions;
+  return m;
+}
+
+// A plate 15r x 15r x r with 3x3 holes of radius 1.5r at a pitch of 5r (bars
+// 2r wide between the holes, a border 1r wide). Truth: the lattice midway
+// between the holes and along the border's middle (x, y = +-2.5r, +-7r): 9
+// cycles, 12 junctions (4 crossings, 8 T's).
+Model BuildPlate(double r) {
+  Model m;
+  m.plate.active = true;
+  m.plate.half_width = 7.5 * r;
+  m.plate.half_thickness = 0.5 * r;
+  m.plate.hole_radius = 1.5 * r;
+  for (int i = -1; i <= 1; ++i) {
+    for (int j = -1; j <= 1; ++j) m.plate.holes.push_back({5 * r * i, 5 * r * j});
+  }
+  const std::vector<double> lines = {-7 * r, -2.5 * r, 2.5 * r, 7 * r};
+  for (double c : lines) {
+    for (std::size_t i = 0; i + 1 < lines.size(); ++i) {
+      m.truth.curves.push_back({{c, lines[i], 0}, {c, lines[i + 1], 0}});
+      m.truth.curves.push_back({{lines[i], c, 0}, {lines[i + 1], c, 0}});
+    }
+  }
+  m.truth.cycles = 9;
+  m.truth.junctions = 12;
+  return m;
+}
+
+double PlateArea(const Plate& p) {
+  const double w = 2 * p.half_width, t = 2 * p.half_thickness;
+  const double faces = 2 * (w * w - double(p.holes.size()) * kPi * p.hole_radius * p.hole_radius);
+  return faces + 4 * w * t + double(p.holes.size()) * 2 * kPi * p.hole_radius * t;
+}
+
+bool InHole(const Plate& p, double x, double y) {
+  for (const auto& c : p.holes) {
+    if ((x - c[0]) * (x - c[0]) + (y - c[1]) * (y - c[1]) < p.hole_radius * p.hole_radius) return true;
+  }
+  return false;
+}
+
+// An area-uniform point on the plate's surface and its outward normal.
+void SamplePlate(const Plate& p, Rng& rng, Vec3& point, Vec3& normal) {
+  const double w = 2 * p.half_width, t = 2 * p.half_thickness, hw = p.half_width;
+  const double faces = 2 * (w * w - double(p.holes.size()) * kPi * p.hole_radius * p.hole_radius);
+  const double sides = 4 * w * t;
+  const double pick = rng.Uniform() * PlateArea(p);
+  if (pick < faces) {
+    double x, y;
+    do {
+      x = rng.Uniform(-hw, hw);
+      y = rng.Uniform(-hw, hw);
+    } while (InHole(p, x, y));
+    const double z = pick < faces / 2 ? p.half_thickness : -p.half_thickness;
+    point = {x, y, z};
+    normal = {0, 0, z > 0 ? 1.0 : -1.0};
+  } else if (pick < faces + sides) {
+    const int side = static_cast<int>(rng.Below(4));
+    const double u = rng.Uniform(-hw, hw), z = rng.Uniform(-p.half_thickness, p.half_thickness);
+    const double sign = side % 2 == 0 ? 1.0 : -1.0;
+    if (side < 2) {
+      point = {sign * hw, u, z};
+      normal = {sign, 0, 0};
+    } else {
+      point = {u, sign * hw, z};
+      normal = {0, sign, 0};
+    }
+  } else {
+    const auto& c = p.holes[rng.Below(p.holes.size())];
+    const double phi = 2 * kPi * rng.Uniform(), z = rng.Uniform(-p.half_thickness, p.half_thickness);
+    point = {c[0] + p.hole_radius * std::cos(phi), c[1] + p.hole_radius * std::sin(phi), z};
+    normal = {-std::cos(phi), -std::sin(phi), 0};  // into the hole, away from the material
+  }
+}
+
 Model BuildModel(Shape shape, double r, std::uint64_t seed) {
   switch (shape) {
     case Shape::kTube: return BuildTube(r);
@@ -288,6 +484,11 @@ Model BuildModel(Shape shape, double r, std::uint64_t seed) {
     case Shape::kY: return BuildY(r);
     case Shape::kGenus2: return BuildGenus2(r);
     case Shape::kTree: return BuildTree(r, seed);
+    case Shape::kWindows: return BuildWindows(r);
+    case Shape::kEightBridge: return BuildEightBridge(r);
+    case Shape::kPretzel: return BuildPretzel(r);
+    case Shape::kTree3: return BuildTree3(r, seed);
+    case Shape::kPlate: return BuildPlate(r);
   }
   return BuildTube(r);
 }
@@ -326,10 +527,11 @@ bool InsideOther(const Model& m, std::size_t self, const Vec3& p) {
 }  // namespace
 
 absl::StatusOr<Shape> ParseShape(std::string_view name) {
-  for (Shape s : {Shape::kTube, Shape::kRing, Shape::kY, Shape::kGenus2, Shape::kTree})
+  for (Shape s : kAllShapes)
     if (name == ShapeName(s)) return s;
-  return absl::InvalidArgumentError(
-      absl::StrCat("unknown shape '", std::string(name), "' (expected tube, ring, y, genus2 or tree)"));
+  return absl::InvalidArgumentError(absl::StrCat(
+      "unknown shape '", std::string(name),
+      "' (expected tube, ring, y, genus2, tree, windows, eight_bridge, pretzel, tree3 or plate)"));
 }
 
 std::string_view ShapeName(Shape shape) {
@@ -339,6 +541,11 @@ std::string_view ShapeName(Shape shape) {
     case Shape::kY: return "y";
     case Shape::kGenus2: return "genus2";
     case Shape::kTree: return "tree";
+    case Shape::kWindows: return "windows";
+    case Shape::kEightBridge: return "eight_bridge";
+    case Shape::kPretzel: return "pretzel";
+    case Shape::kTree3: return "tree3";
+    case Shape::kPlate: return "plate";
   }
   return "unknown";
 }
@@ -372,6 +579,10 @@ Scan GenerateScan(Shape shape, const ScanOptions& options) {
     lo = std::min({lo, c.a[ax] - c.r, c.b[ax] - c.r});
     hi = std::max({hi, c.a[ax] + c.r, c.b[ax] + c.r});
   }
+  if (model.plate.active) {
+    lo = -model.plate.half_width;
+    hi = model.plate.half_width;
+  }
   const double g = options.density_gradient > 0 && std::isfinite(options.density_gradient)
                        ? options.density_gradient
                        : 0.0;
@@ -387,12 +598,20 @@ Scan GenerateScan(Shape shape, const ScanOptions& options) {
   surface.reserve(target);
   const std::uint64_t max_candidates = 1000 + 200 * target;
   for (std::uint64_t n = 0; surface.size() < target && n < max_candidates; ++n) {
+    Vec3 p, normal;
+    if (model.plate.active) {
+      SamplePlate(model.plate, rng, p, normal);
+      const double u = rng.Uniform();
+      if (one_sided && Dot(normal, view_object) <= 0) continue;
+      if (g > 0 && hi > lo && u * (1 + g) > 1 + g * (p[ax] - lo) / (hi - lo)) continue;
+      surface.push_back(p);
+      continue;
+    }
     const double pick = rng.Uniform() * total_area;
     const std::size_t ci = std::min<std::size_t>(
         std::upper_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin(),
         model.capsules.size() - 1);
     const Capsule& c = model.capsules[ci];
-    Vec3 p, normal;
     if (rng.Uniform() * c.area < 2 * kPi * c.r * c.length) {
       const double t = rng.Uniform() * c.length;
       const double phi = 2 * kPi * rng.Uniform();

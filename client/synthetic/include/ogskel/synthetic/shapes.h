@@ -1,5 +1,5 @@
-// ogskel/synthetic/shapes.h: synthetic scans of tube-like shapes with known
-// skeletons, for the demo, the tests and the benchmarks. Deterministic for a
+// ogskel/synthetic/shapes.h: synthetic scans of tube-like shapes (and one
+// plate) with known skeletons, for the demo, the tests and the benchmarks. Deterministic for a
 // given seed on every platform (own PRNG and distributions, no std:: ones).
 #pragma once
 
@@ -19,9 +19,23 @@ enum class Shape {
   kY,       // three tubes from one junction: 3 ends, 1 junction
   kGenus2,  // two tori fused side by side (figure eight): 2 cycles
   kTree,    // a branching tree (trunk, branches, twigs): leaves = tips
+  // Several loops and junctions (issue 8):
+  kWindows,      // "windows": a 2x2 window frame of straight bars: 4 cycles
+  kEightBridge,  // "eight_bridge": two separate rings joined by a short bar: 2 cycles
+  kPretzel,      // "pretzel": three tori fused in a row: 3 cycles
+  kTree3,        // "tree3": binary tree of 3 levels above the trunk, twigs under 2 diameters long
+  kPlate,        // "plate": a flat plate with 3x3 round through-holes: 9 cycles (not capsules)
 };
 
-absl::StatusOr<Shape> ParseShape(std::string_view name);  // "tube", "ring", "y", "genus2", "tree"
+// Every shape, in enum order.
+inline constexpr Shape kAllShapes[] = {Shape::kTube,    Shape::kRing,        Shape::kY,
+                                       Shape::kGenus2,  Shape::kTree,        Shape::kWindows,
+                                       Shape::kEightBridge, Shape::kPretzel, Shape::kTree3,
+                                       Shape::kPlate};
+
+// Names: "tube", "ring", "y", "genus2", "tree", "windows", "eight_bridge",
+// "pretzel", "tree3", "plate".
+absl::StatusOr<Shape> ParseShape(std::string_view name);
 std::string_view ShapeName(Shape shape);
 
 struct ScanOptions {
@@ -35,7 +49,7 @@ struct ScanOptions {
   double density_gradient = 0.0;  // 0 uniform; g > 0: density varies by (1+g) : 1 along the shape
   bool random_rotation = false;   // rotate the whole scan by a random rotation
   std::uint64_t seed = 1;
-  double radius = 1.0;            // tube radius; the shape's length scale is about 10-20 radii
+  double radius = 1.0;            // tube radius (plate: thickness / 2); shapes are about 10-25 radii long
 };
 
 // The ground truth: the curve skeleton as polylines, in the output frame.
