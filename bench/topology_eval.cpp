@@ -1,16 +1,23 @@
 // topology_eval: success rates of the default pipeline on synthetic scans.
-// For every shape x condition x seed it skeletonizes a scan and compares the
-// topology with the ground truth (one component; cycles and endpoints equal;
-// junctions equal except for genus2, where two branch points may merge).
-// Usage: topology_eval [--points N] [--seeds S] [--raw] [--set OPTION=VALUE]...
-// --set changes one SkeletonizeOptions field for an ablation, e.g.
-// --set spurs.min_reach=0 (see SetOption for the names).
-// Prints a Markdown table (successes / seeds per cell) and a total line.
+// For every point count x shape x condition x seed it skeletonizes a scan and
+// compares the topology with the ground truth (one component; cycles and
+// endpoints equal; junctions equal except where two branch points may merge or
+// a crossing of degree 4 may split in two: genus2, pretzel, windows, plate).
+// Usage: topology_eval [--points N[,N...]] [--seeds S] [--shapes a,b,...] [--raw]
+//                      [--set OPTION=VALUE]...
+// --points defaults to 15000,100000 (issue 8: loops on tubes of 10-20k points
+// and the 100k of RESULTS.md); --shapes to every shape of
+// ogskel/synthetic/shapes.h. --set changes one SkeletonizeOptions field for an
+// ablation, e.g. --set spurs.min_reach=0 (see SetOption for the names).
+// Prints one Markdown table per point count (successes / seeds per cell, a
+// total per shape) and a total line each.
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
+
+#include "absl/strings/str_split.h"
 
 #include "ogskel/core/skeletonize.h"
 #include "ogskel/synthetic/shapes.h"
@@ -68,59 +75,100 @@ bool SetOption(ogskel::SkeletonizeOptions& o, const std::string& assignment) {
   return false;
 }
 
+bool JunctionsMayDiffer(ogskel::synthetic::Shape shape) {
+  using ogskel::synthetic::Shape;
+  return shape == Shape::kGenus2 || shape == Shape::kPretzel || shape == Shape::kWindows ||
+         shape == Shape::kPlate;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::uint64_t points = 100000;
+  using ogskel::synthetic::Shape;
+  std::vector<std::uint64_t> point_counts = {15000, 100000};
+  std::vector<Shape> shapes(std::begin(ogskel::synthetic::kAllShapes),
+                            std::end(ogskel::synthetic::kAllShapes));
   int seeds = 4;
   bool raw = false;
   ogskel::SkeletonizeOptions base;
-  for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--points") && i + 1 < argc) points = std::strtoull(argv[++i], nullptr, 10);
-    else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--raw")) raw = true;
-    else if (!std::strcmp(argv[i], "--set") && i + 1 < argc && SetOption(base, argv[i + 1])) ++i;
-    else {
-      std::fprintf(stderr,
-                   "usage: topology_eval [--points N] [--seeds S] [--raw] [--set OPTION=VALUE]...\n");
-      return 2;
-    }
-  }
-  using ogskel::synthetic::Shape;
-  const Shape shapes[] = {Shape::kTube, Shape::kRing, Shape::kY, Shape::kGenus2, Shape::kTree};
-  std::printf("| condition |");
-  for (Shape s : shapes) std::printf(" %s |", std::string(ogskel::synthetic::ShapeName(s)).c_str());
-  std::printf("\n|---|");
-  for (std::size_t i = 0; i < std::size(shapes); ++i) std::printf("---|");
-  std::printf("\n");
-  int good_total = 0, runs = 0;
-  for (const Condition& c : kConditions) {
-    std::printf("| %s |", c.name);
-    for (Shape shape : shapes) {
-      int good = 0;
-      for (int seed = 1; seed <= seeds; ++seed) {
-        ogskel::synthetic::ScanOptions o;
-        o.points = points;
-        o.seed = std::uint64_t(seed);
-        c.apply(o);
-        const auto scan = ogskel::synthetic::GenerateScan(shape, o);
-        ogskel::SkeletonizeOptions so = base;
-        so.raw = raw;
-        auto sk = ogskel::skeletonize({scan.xyz.data(), scan.xyz.size() / 3}, so);
-        if (!sk.ok()) continue;
-        const auto t = ogskel::ComputeTopology(*sk);
-        const bool ok = t.components == 1 && int(t.cycles) == scan.truth.cycles &&
-                        int(t.endpoints) == scan.truth.endpoints &&
-                        (shape == Shape::kGenus2 || int(t.junctions) == scan.truth.junctions);
-        good += ok;
+  bool ok_args = true;
+  for (int i = 1; i < argc && ok_args; ++i) {
+    if (!std::strcmp(argv[i], "--points") && i + 1 < argc) {
+      point_counts.clear();
+      for (const std::string& n : std::vector<std::string>(absl::StrSplit(argv[++i], ','))) {
+        const std::uint64_t v = std::strtoull(n.c_str(), nullptr, 10);
+        if (v == 0) ok_args = false;
+        point_counts.push_back(v);
       }
-      good_total += good;
-      runs += seeds;
-      std::printf(" %d/%d |", good, seeds);
+    } else if (!std::strcmp(argv[i], "--shapes") && i + 1 < argc) {
+      shapes.clear();
+      for (const std::string& n : std::vector<std::string>(absl::StrSplit(argv[++i], ','))) {
+        auto shape = ogskel::synthetic::ParseShape(n);
+        if (!shape.ok()) {
+          std::fprintf(stderr, "%s\n", std::string(shape.status().message()).c_str());
+          return 2;
+        }
+        shapes.push_back(*shape);
+      }
+    } else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) {
+      seeds = std::atoi(argv[++i]);
+      ok_args = seeds > 0;
+    } else if (!std::strcmp(argv[i], "--raw")) {
+      raw = true;
+    } else if (!std::strcmp(argv[i], "--set") && i + 1 < argc && SetOption(base, argv[i + 1])) {
+      ++i;
+    } else {
+      ok_args = false;
     }
-    std::printf("\n");
   }
-  std::printf("\nTotal: %d of %d runs with the true topology (%.0f%%), %llu points per scan.\n",
-              good_total, runs, 100.0 * good_total / runs, static_cast<unsigned long long>(points));
+  if (!ok_args || shapes.empty() || point_counts.empty()) {
+    std::fprintf(stderr,
+                 "usage: topology_eval [--points N[,N...]] [--seeds S] [--shapes a,b,...] [--raw] "
+                 "[--set OPTION=VALUE]...\n");
+    return 2;
+  }
+  for (std::uint64_t points : point_counts) {
+    std::printf("\n%llu points per scan%s:\n\n| condition |", static_cast<unsigned long long>(points),
+                raw ? " (raw)" : "");
+    for (Shape s : shapes) std::printf(" %s |", std::string(ogskel::synthetic::ShapeName(s)).c_str());
+    std::printf("\n|---|");
+    for (std::size_t i = 0; i < shapes.size(); ++i) std::printf("---|");
+    std::printf("\n");
+    std::vector<int> per_shape(shapes.size(), 0);
+    int good_total = 0, runs = 0;
+    for (const Condition& c : kConditions) {
+      std::printf("| %s |", c.name);
+      for (std::size_t si = 0; si < shapes.size(); ++si) {
+        const Shape shape = shapes[si];
+        int good = 0;
+        for (int seed = 1; seed <= seeds; ++seed) {
+          ogskel::synthetic::ScanOptions o;
+          o.points = points;
+          o.seed = std::uint64_t(seed);
+          c.apply(o);
+          const auto scan = ogskel::synthetic::GenerateScan(shape, o);
+          ogskel::SkeletonizeOptions so = base;
+          so.raw = raw;
+          auto sk = ogskel::skeletonize({scan.xyz.data(), scan.xyz.size() / 3}, so);
+          if (!sk.ok()) continue;
+          const auto t = ogskel::ComputeTopology(*sk);
+          const bool ok = t.components == 1 && int(t.cycles) == scan.truth.cycles &&
+                          int(t.endpoints) == scan.truth.endpoints &&
+                          (JunctionsMayDiffer(shape) || int(t.junctions) == scan.truth.junctions);
+          good += ok;
+        }
+        good_total += good;
+        per_shape[si] += good;
+        runs += seeds;
+        std::printf(" %d/%d |", good, seeds);
+        std::fflush(stdout);
+      }
+      std::printf("\n");
+    }
+    std::printf("| **all** |");
+    for (int g : per_shape) std::printf(" %d/%d |", g, seeds * int(std::size(kConditions)));
+    std::printf("\n\nTotal: %d of %d runs with the true topology (%.0f%%), %llu points per scan.\n",
+                good_total, runs, 100.0 * good_total / runs, static_cast<unsigned long long>(points));
+  }
   return 0;
 }
