@@ -6,7 +6,8 @@ set(OGSKEL_CORE_TEST_SOURCES
   octree_test.cpp
   octree_graph_test.cpp
   reduction_test.cpp
-  skeletonize_api_test.cpp)
+  skeletonize_api_test.cpp
+  issue8_cases_test.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/topology_test.cpp)
   list(APPEND OGSKEL_CORE_TEST_SOURCES topology_test.cpp)
 endif()
