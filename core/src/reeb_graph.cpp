@@ -113,13 +113,24 @@ std::vector<ReebGraph::Loop> ReebGraph::FindLoops() const {
   std::sort(order.begin(), order.end(), [&](std::uint32_t x, std::uint32_t y) { return key(x) < key(y); });
   UnionFind sets(alive_.size());
   std::vector<Loop> loops;
+  // Lower neighbours of v are grouped by their set below v (roots found
+  // before v joins any): the first of each group joins v; every other one
+  // closes a loop with the first of its own group, to which it was already
+  // connected below v.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> groups;  // (root below v, first neighbour)
   for (std::uint32_t v : order) {
-    std::uint32_t first = kNone;
+    groups.clear();
     for (std::uint32_t d : adj_[v]) {  // ascending ids
       if (!(key(d) < key(v))) continue;
-      if (!sets.Union(v, d)) loops.push_back({v, first == kNone ? d : first, d});
-      if (first == kNone) first = d;
+      const std::uint32_t root = sets.Find(d);
+      auto it = std::find_if(groups.begin(), groups.end(), [&](const auto& g) { return g.first == root; });
+      if (it == groups.end()) {
+        groups.push_back({root, d});
+      } else {
+        loops.push_back({v, it->second, d});
+      }
     }
+    for (const auto& g : groups) sets.Union(v, g.second);
   }
   return loops;
 }
