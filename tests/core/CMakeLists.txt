@@ -6,6 +6,11 @@ set(OGSKEL_CORE_TEST_SOURCES
   octree_test.cpp
   octree_graph_test.cpp
   reduction_test.cpp
+  working_points_test.cpp
+  neighbor_graph_test.cpp
+  reeb_graph_test.cpp
+  reeb_cleanup_test.cpp
+  embedding_test.cpp
   skeletonize_api_test.cpp
   issue8_cases_test.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/topology_test.cpp)

@@ -1,1 +1,275 @@
+// Embedding (embedding.h): nodes at the point-weighted centroid of their
+// samples, weights (absorbed samples included), radii, boundary nodes between
+// pieces that meet, labels; and the paper's EmbedReducedGraph.
+#include "ogskel/core/embedding.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <set>
+#include <vector>
+
 #include "gtest/gtest.h"
+#include "ogskel/core/reduction.h"
+#include "ogskel/core/reeb_cleanup.h"
+#include "ogskel/synthetic/shapes.h"
+#include "stage_util.h"
+#include "test_clouds.h"
+
+namespace ogskel {
+namespace {
+
+using testing_util::Cloud;
+using testing_util::Vec3;
+using testing_util::View;
+
+CellMoments Weighted(const WorkingPoints& w, const std::vector<std::uint32_t>& samples) {
+  CellMoments m;
+  for (std::uint32_t s : samples) {
+    CellMoments one;
+    one.count = w.weight[s];
+    one.mean = w.position[s];
+    m = CellMoments::Merge(m, one);
+  }
+  return m;
+}
+
+// A tube of rings (radius 1, 63 samples, every 0.1 along x from 0 to 2.9)
+// and one stray sample far away. Sample s stands for 1 + s % 3 input points
+// (all at its position). Reeb nodes: A (x < 1), B (1 <= x < 2), C (2 <= x <
+// 2.5) in a path; D (x >= 2.5) removed into C.
+struct Case {
+  Cloud cloud;
+  Octree order;
+  WorkingPoints points;
+  NeighborGraph graph;
+  ReebGraph reeb;
+  std::uint32_t a = 0, b = 0, c = 0, d = 0, stray = 0;
+  std::vector<std::uint32_t> ma, mb, mc, md;
+
+  Case() {
+    std::vector<Vec3> pos;
+    for (int i = 0; i < 30; ++i) {
+      for (const Vec3& p : testing_util::RingSamples({0.1 * i, 0, 0}, 1, 63, 0)) pos.push_back(p);
+    }
+    stray = static_cast<std::uint32_t>(pos.size());
+    pos.push_back({10, 10, 10});
+    points = testing_util::HandPoints(pos);
+    std::uint32_t next = 0;
+    for (std::uint32_t s = 0; s < pos.size(); ++s) {
+      points.weight[s] = 1 + s % 3;
+      points.first[s] = next;
+      for (std::uint32_t k = 0; k < points.weight[s]; ++k) {
+        for (double v : pos[s]) cloud.push_back(static_cast<float>(v));
+      }
+      next += static_cast<std::uint32_t>(points.weight[s]);
+    }
+    points.first[pos.size()] = next;
+    order = testing_util::IdentityOrder(next);
+    auto g = BuildNeighborGraph(points, NeighborGraphOptions{}, nullptr);
+    EXPECT_TRUE(g.ok());
+    graph = *std::move(g);
+    EXPECT_TRUE(graph.stray[stray]);
+    for (std::uint32_t s = 0; s < stray; ++s) {
+      const double x = pos[s][0];
+      (x < 1 - 1e-9 ? ma : x < 2 - 1e-9 ? mb : x < 2.5 - 1e-9 ? mc : md).push_back(s);
+    }
+    a = reeb.AddNode(ma, 0);
+    b = reeb.AddNode(mb, 1);
+    c = reeb.AddNode(mc, 2);
+    d = reeb.AddNode(md, 3);
+    reeb.AddEdge(a, b);
+    reeb.AddEdge(b, c);
+    reeb.AddEdge(c, d);
+    reeb.Remove(d, c);
+  }
+
+  absl::StatusOr<Skeleton> Embed(bool boundary, bool labels) const {
+    EmbeddingOptions o;
+    o.boundary_nodes = boundary;
+    return EmbedReebGraph(View(cloud), order, points, graph, reeb, o, labels, nullptr);
+  }
+
+  // Samples of x with a neighbour-graph neighbour in y, and of y with one in x.
+  std::vector<std::uint32_t> Boundary(const std::vector<std::uint32_t>& x,
+                                      const std::vector<std::uint32_t>& y) const {
+    const std::set<std::uint32_t> sx(x.begin(), x.end()), sy(y.begin(), y.end());
+    std::vector<std::uint32_t> out;
+    for (std::uint32_t s = 0; s < points.size(); ++s) {
+      const bool in_x = sx.count(s), in_y = sy.count(s);
+      if (!in_x && !in_y) continue;
+      for (std::uint32_t e = graph.offset[s]; e < graph.offset[s + 1]; ++e) {
+        if ((in_x && sy.count(graph.neighbor[e])) || (in_y && sx.count(graph.neighbor[e]))) {
+          out.push_back(s);
+          break;
+        }
+      }
+    }
+    return out;
+  }
+};
+
+void ExpectNodeOf(const SkeletonNode& n, const WorkingPoints& w, const std::vector<std::uint32_t>& members,
+                  const std::vector<std::uint32_t>& absorbed) {
+  const CellMoments m = Weighted(w, members);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(n.position[k], m.mean[k], 1e-12);
+  double weight = m.count;
+  for (std::uint32_t s : absorbed) weight += w.weight[s];
+  EXPECT_EQ(n.weight, weight);
+  EXPECT_NEAR(n.radius, m.SpreadAcross(), 1e-12);
+}
+
+TEST(EmbedReebGraph, NodesAtWeightedCentroidsWithBoundaryNodesBetween) {
+  const Case c;
+  auto sk = c.Embed(true, false);
+  ASSERT_TRUE(sk.ok()) << sk.status();
+  // Nodes A, B, C (in id order), then one boundary node per edge (A-B, B-C).
+  ASSERT_EQ(sk->nodes.size(), 5u);
+  ExpectNodeOf(sk->nodes[0], c.points, c.ma, {});
+  ExpectNodeOf(sk->nodes[1], c.points, c.mb, {});
+  ExpectNodeOf(sk->nodes[2], c.points, c.mc, c.md);
+  // The nodes lie on the axis, in order.
+  EXPECT_NEAR(sk->nodes[0].position[0], 0.45, 0.02);
+  EXPECT_NEAR(sk->nodes[1].position[1], 0, 1e-9);
+  EXPECT_NEAR(sk->nodes[0].radius, 1, 1e-9);
+  for (int i : {3, 4}) {
+    EXPECT_EQ(sk->nodes[i].weight, 0) << "boundary node " << i;
+  }
+  const std::vector<std::uint32_t> ab = c.Boundary(c.ma, c.mb), bc = c.Boundary(c.mb, c.mc);
+  ASSERT_FALSE(ab.empty());
+  ASSERT_FALSE(bc.empty());
+  const CellMoments mab = Weighted(c.points, ab), mbc = Weighted(c.points, bc);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(sk->nodes[3].position[k], mab.mean[k], 1e-12);
+    EXPECT_NEAR(sk->nodes[4].position[k], mbc.mean[k], 1e-12);
+  }
+  EXPECT_NEAR(sk->nodes[3].position[0], 0.95, 0.01);  // where x = 0.9 and 1.0 meet
+  EXPECT_NEAR(sk->nodes[3].radius, std::sqrt(mab.cov[0] + mab.cov[3] + mab.cov[5]), 1e-12);
+  const std::vector<std::array<std::uint32_t, 2>> edges = {{0, 3}, {1, 3}, {1, 4}, {2, 4}};
+  EXPECT_EQ(sk->edges, edges);
+  EXPECT_TRUE(sk->point_labels.empty());
+}
+
+TEST(EmbedReebGraph, WithoutBoundaryNodesEdgesJoinTheNodes) {
+  const Case c;
+  auto sk = c.Embed(false, false);
+  ASSERT_TRUE(sk.ok());
+  ASSERT_EQ(sk->nodes.size(), 3u);
+  ExpectNodeOf(sk->nodes[2], c.points, c.mc, c.md);
+  const std::vector<std::array<std::uint32_t, 2>> edges = {{0, 1}, {1, 2}};
+  EXPECT_EQ(sk->edges, edges);
+}
+
+TEST(EmbedReebGraph, AnEdgeBetweenPiecesThatDoNotMeetHasNoBoundaryNode) {
+  // An edge A-C as BridgeGaps would add: no neighbour-graph edge between them.
+  Case c;
+  c.reeb.AddEdge(c.a, c.c);
+  auto sk = c.Embed(true, false);
+  ASSERT_TRUE(sk.ok());
+  ASSERT_EQ(sk->nodes.size(), 5u);
+  const std::vector<std::array<std::uint32_t, 2>> edges = {{0, 2}, {0, 3}, {1, 3}, {1, 4}, {2, 4}};
+  EXPECT_EQ(sk->edges, edges);
+}
+
+TEST(EmbedReebGraph, LabelsAndWeights) {
+  const Case c;
+  auto sk = c.Embed(true, true);
+  ASSERT_TRUE(sk.ok());
+  ASSERT_EQ(sk->point_labels.size(), c.cloud.size() / 3);
+  std::vector<std::uint32_t> want(c.cloud.size() / 3, Skeleton::kNoNode);
+  auto label = [&](const std::vector<std::uint32_t>& samples, std::uint32_t node) {
+    for (std::uint32_t s : samples) {
+      for (std::uint32_t k = c.points.first[s]; k < c.points.first[s + 1]; ++k) want[k] = node;
+    }
+  };
+  label(c.ma, 0);
+  label(c.mb, 1);
+  label(c.mc, 2);
+  label(c.md, 2);  // absorbed by C
+  EXPECT_EQ(sk->point_labels, want);
+  // Weights sum to the labelled points; the stray sample's points have none.
+  double total = 0;
+  for (const SkeletonNode& n : sk->nodes) total += n.weight;
+  const std::size_t stray_points = c.points.first[c.stray + 1] - c.points.first[c.stray];
+  EXPECT_EQ(total, double(c.cloud.size() / 3 - stray_points));
+  EXPECT_EQ(std::count(sk->point_labels.begin(), sk->point_labels.end(), Skeleton::kNoNode),
+            std::ptrdiff_t(stray_points));
+  // Labels do not change the skeleton.
+  auto plain = c.Embed(true, false);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->edges, sk->edges);
+  ASSERT_EQ(plain->nodes.size(), sk->nodes.size());
+}
+
+TEST(EmbedReebGraph, OnAScanWeightsCountTheLabelledPoints) {
+  synthetic::ScanOptions so;
+  so.points = 30000;
+  so.outliers = 0.01;
+  so.seed = 7;
+  const Cloud cloud = synthetic::GenerateScan(synthetic::Shape::kY, so).xyz;
+  SamplingOptions sampling;
+  sampling.max_working_points = 5000;  // samples of several points each
+  const testing_util::Stages s = testing_util::Prepare(cloud, sampling);
+  auto reeb = BuildReebGraph(s.points, s.graph, ReebGraphOptions{}, nullptr);
+  ASSERT_TRUE(reeb.ok());
+  ASSERT_TRUE(PruneSpurs(s.points, SpurOptions{}, &*reeb, nullptr).ok());
+  auto sk = EmbedReebGraph(View(cloud), s.tree, s.points, s.graph, *reeb, EmbeddingOptions{}, true, nullptr);
+  ASSERT_TRUE(sk.ok());
+  std::vector<double> count(sk->nodes.size(), 0);
+  for (std::uint32_t l : sk->point_labels) {
+    if (l != Skeleton::kNoNode) count[l] += 1;
+  }
+  for (std::size_t v = 0; v < sk->nodes.size(); ++v) EXPECT_EQ(count[v], sk->nodes[v].weight) << "node " << v;
+  // Every point of a sample gets the sample's label.
+  for (std::uint32_t smp = 0; smp < s.points.size(); ++smp) {
+    const std::uint32_t l = sk->point_labels[s.tree.sorted_points[s.points.first[smp]]];
+    for (std::uint32_t k = s.points.first[smp]; k < s.points.first[smp + 1]; ++k) {
+      ASSERT_EQ(sk->point_labels[s.tree.sorted_points[k]], l) << "sample " << smp;
+    }
+  }
+}
+
+TEST(EmbedReducedGraph, NodesAreTheReducedMomentsAndLabelsFollowTheLeaves) {
+  synthetic::ScanOptions so;
+  so.points = 8000;
+  so.seed = 8;
+  const Cloud cloud = synthetic::GenerateScan(synthetic::Shape::kY, so).xyz;
+  auto tree = BuildOctree(View(cloud), OctreeOptions{30, 20}, nullptr);
+  ASSERT_TRUE(tree.ok());
+  auto graph = BuildOctreeGraph(*tree, View(cloud), GraphOptions{}, nullptr);
+  ASSERT_TRUE(graph.ok());
+  auto reduced = ReduceGraph(*graph, ReductionOptions{}, nullptr);
+  ASSERT_TRUE(reduced.ok());
+  auto sk = EmbedReducedGraph(View(cloud), *tree, *reduced, true, nullptr);
+  ASSERT_TRUE(sk.ok());
+  ASSERT_EQ(sk->nodes.size(), reduced->moments.size());
+  for (std::size_t v = 0; v < sk->nodes.size(); ++v) {
+    EXPECT_EQ(sk->nodes[v].position, reduced->moments[v].mean);
+    EXPECT_EQ(sk->nodes[v].weight, reduced->moments[v].count);
+    EXPECT_EQ(sk->nodes[v].radius, reduced->moments[v].SpreadAcross());
+  }
+  EXPECT_EQ(sk->edges, reduced->edges);
+  for (std::size_t li = 0; li < tree->leaves.size(); ++li) {
+    for (std::uint32_t k = tree->leaves[li].begin; k < tree->leaves[li].end; ++k) {
+      ASSERT_EQ(sk->point_labels[tree->sorted_points[k]], reduced->vertex_of_input[li]);
+    }
+  }
+  auto unlabelled = EmbedReducedGraph(View(cloud), *tree, *reduced, false, nullptr);
+  ASSERT_TRUE(unlabelled.ok());
+  EXPECT_TRUE(unlabelled->point_labels.empty());
+}
+
+TEST(Embedding, Cancelled) {
+  const Case c;
+  RunControl control;
+  control.Cancel();
+  EXPECT_EQ(EmbedReebGraph(View(c.cloud), c.order, c.points, c.graph, c.reeb, EmbeddingOptions{}, true,
+                           &control)
+                .status()
+                .code(),
+            absl::StatusCode::kCancelled);
+}
+
+}  // namespace
+}  // namespace ogskel

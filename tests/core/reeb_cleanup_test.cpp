@@ -1,1 +1,523 @@
+// The clean-up passes (reeb_cleanup.h), each on a tiny hand-built Reeb graph
+// over a hand-made sample set (tubes sampled ring by ring): a spur pruned and a
+// long branch kept; a small loop across a sampling gap merged and a wide
+// tunnel kept; two touching tubes (an X) split; two components bridged across
+// a small gap and not across a large one.
+#include "ogskel/core/reeb_cleanup.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <numbers>
+#include <string>
+#include <utility>
+#include <vector>
+
 #include "gtest/gtest.h"
+#include "stage_util.h"
+
+namespace ogskel {
+namespace {
+
+using testing_util::Vec3;
+constexpr double kPi = std::numbers::pi;
+
+// Samples and, per sample, a tag (which tube, which part) for the tests.
+struct Samples {
+  std::vector<Vec3> pos;
+  std::vector<int> tag;
+  std::vector<std::uint32_t> Where(const std::function<bool(std::uint32_t)>& pred) const {
+    std::vector<std::uint32_t> out;
+    for (std::uint32_t i = 0; i < pos.size(); ++i) {
+      if (pred(i)) out.push_back(i);
+    }
+    return out;
+  }
+};
+
+// A tube of radius 1 around the axis p(x) = base + x * dir (dir need not be
+// unit; x is the axis parameter), rings every 0.1 in x, 63 samples a ring
+// (0.1 apart), ring angles in `keep` only.
+void AddTube(Samples& s, int tag, const Vec3& base, const Vec3& dir, double x0, double x1,
+             const std::function<bool(double x, double angle)>& keep = nullptr) {
+  const double len = std::hypot(dir[0], dir[1], dir[2]);
+  const Vec3 a{dir[0] / len, dir[1] / len, dir[2] / len};
+  const Vec3 helper = std::abs(a[2]) < 0.9 ? Vec3{0, 0, 1} : Vec3{0, 1, 0};
+  Vec3 e1{a[1] * helper[2] - a[2] * helper[1], a[2] * helper[0] - a[0] * helper[2],
+          a[0] * helper[1] - a[1] * helper[0]};
+  const double n1 = std::hypot(e1[0], e1[1], e1[2]);
+  for (double& v : e1) v /= n1;
+  const Vec3 e2{a[1] * e1[2] - a[2] * e1[1], a[2] * e1[0] - a[0] * e1[2], a[0] * e1[1] - a[1] * e1[0]};
+  for (int i = 0; x0 + 0.1 * i < x1 - 1e-9; ++i) {
+    const double x = x0 + 0.1 * i;
+    for (int k = 0; k < 63; ++k) {
+      const double t = 2 * kPi * k / 63;
+      if (keep && !keep(x, t)) continue;
+      Vec3 p;
+      for (int c = 0; c < 3; ++c) {
+        p[c] = base[c] + x * dir[c] + std::cos(t) * e1[c] + std::sin(t) * e2[c];
+      }
+      s.pos.push_back(p);
+      s.tag.push_back(tag);
+    }
+  }
+}
+
+// A hand-built Reeb graph over samples: nodes by (level, predicate), edges by
+// hand.
+struct Hand {
+  Samples samples;
+  WorkingPoints points;
+  NeighborGraph graph;
+  ReebGraph reeb;
+
+  void Finish() {
+    points = testing_util::HandPoints(samples.pos);
+    auto g = BuildNeighborGraph(points, NeighborGraphOptions{}, nullptr);
+    EXPECT_TRUE(g.ok()) << g.status();
+    if (g.ok()) graph = *std::move(g);
+  }
+  std::uint32_t Node(std::int64_t level, const std::function<bool(std::uint32_t)>& pred) {
+    const std::vector<std::uint32_t> m = samples.Where(pred);
+    EXPECT_FALSE(m.empty()) << "empty node at level " << level;
+    return reeb.AddNode(m, level);
+  }
+};
+
+std::size_t Components(const ReebGraph& r) {
+  const std::vector<std::uint32_t> nodes = r.Nodes();
+  std::size_t edges = 0;
+  for (std::uint32_t v : nodes) edges += r.neighbors(v).size();
+  return testing_util::Betti1(r) + nodes.size() - edges / 2;
+}
+
+// ---- PruneSpurs ------------------------------------------------------------------
+
+// A path P0 .. P10 of unit rings along x (levels 0 .. 10, slab 1), a junction
+// at P5, a one-slab spur S beside it and a five-slab branch B1 .. B5 along y.
+struct SpurCase {
+  ReebGraph r;
+  WorkingPoints points;
+  std::vector<std::uint32_t> path, branch;
+  std::uint32_t spur = 0;
+  SpurCase() {
+    std::vector<Vec3> pos;
+    std::vector<std::vector<std::uint32_t>> members;
+    auto ring = [&](const Vec3& c, double radius, int axis) {
+      std::vector<std::uint32_t> m;
+      for (const Vec3& p : testing_util::RingSamples(c, radius, 16, axis)) {
+        m.push_back(static_cast<std::uint32_t>(pos.size()));
+        pos.push_back(p);
+      }
+      members.push_back(m);
+      return members.size() - 1;
+    };
+    std::vector<std::size_t> p_ring, b_ring;
+    for (int i = 0; i <= 10; ++i) p_ring.push_back(ring({double(i), 0, 0}, 1, 0));
+    const std::size_t s_ring = ring({5, 1.3, 0}, 0.3, 1);
+    for (int i = 1; i <= 5; ++i) b_ring.push_back(ring({5, 1.5 + i, 0}, 0.5, 1));
+    points = testing_util::HandPoints(pos);
+    r.slab = 1;
+    for (int i = 0; i <= 10; ++i) path.push_back(r.AddNode(members[p_ring[i]], i));
+    spur = r.AddNode(members[s_ring], 6);
+    for (int i = 0; i < 5; ++i) branch.push_back(r.AddNode(members[b_ring[i]], 6 + i));
+    for (int i = 0; i < 10; ++i) r.AddEdge(path[i], path[i + 1]);
+    r.AddEdge(path[5], spur);
+    r.AddEdge(path[5], branch[0]);
+    for (int i = 0; i < 4; ++i) r.AddEdge(branch[i], branch[i + 1]);
+  }
+};
+
+TEST(PruneSpurs, ShortSpurPrunedLongBranchKept) {
+  SpurCase c;
+  const std::vector<std::uint32_t> spur_members = c.r.members(c.spur);
+  ASSERT_TRUE(PruneSpurs(c.points, SpurOptions{}, &c.r, nullptr).ok());
+  EXPECT_FALSE(c.r.alive(c.spur));
+  // Its samples are labelled with the junction.
+  EXPECT_EQ(c.r.absorbed(c.path[5]), spur_members);
+  for (std::uint32_t v : c.path) EXPECT_TRUE(c.r.alive(v)) << "path node " << v;
+  for (std::uint32_t v : c.branch) EXPECT_TRUE(c.r.alive(v)) << "branch node " << v;
+  EXPECT_EQ(c.r.neighbors(c.path[5]).size(), 3u);
+  EXPECT_EQ(c.r.Nodes().size(), 16u);
+}
+
+TEST(PruneSpurs, ABranchEndingInsideTheJunctionIsPruned) {
+  // Three slabs long, but its tip lies within the junction's radius (1): a
+  // bump, not a limb (min_reach).
+  SpurCase c;
+  c.r.Remove(c.spur, ReebGraph::kNone);
+  for (std::uint32_t v : c.branch) c.r.Remove(v, ReebGraph::kNone);
+  std::vector<Vec3> pos = c.points.position;
+  std::vector<std::uint32_t> bump;
+  for (int i = 0; i < 3; ++i) {
+    std::vector<std::uint32_t> m;
+    for (const Vec3& p : testing_util::RingSamples({5, 0.3 + 0.2 * i, 0}, 0.2, 8, 1)) {
+      m.push_back(static_cast<std::uint32_t>(pos.size()));
+      pos.push_back(p);
+    }
+    bump.push_back(c.r.AddNode(m, 6 + i));
+  }
+  c.points = testing_util::HandPoints(pos);
+  c.r.AddEdge(c.path[5], bump[0]);
+  c.r.AddEdge(bump[0], bump[1]);
+  c.r.AddEdge(bump[1], bump[2]);
+  // With min_reach 0 only the length counts, and three slabs are enough.
+  SpurOptions length_only;
+  length_only.min_reach = 0;
+  ReebGraph copy = c.r;
+  ASSERT_TRUE(PruneSpurs(c.points, length_only, &copy, nullptr).ok());
+  for (std::uint32_t v : bump) EXPECT_TRUE(copy.alive(v));
+  ASSERT_TRUE(PruneSpurs(c.points, SpurOptions{}, &c.r, nullptr).ok());
+  for (std::uint32_t v : bump) EXPECT_FALSE(c.r.alive(v));
+  EXPECT_EQ(c.r.absorbed(c.path[5]).size(), 24u);
+  EXPECT_EQ(c.r.Nodes().size(), 11u);
+}
+
+TEST(PruneSpurs, APathHasNoSpursAndZeroOptionsPruneNothing) {
+  SpurCase c;
+  SpurOptions off;
+  off.min_slabs = 0;
+  off.min_reach = 0;
+  ReebGraph copy = c.r;
+  ASSERT_TRUE(PruneSpurs(c.points, off, &copy, nullptr).ok());
+  EXPECT_EQ(copy.Nodes().size(), 17u);
+  // Without the junction's side branches the path stays whole: its ends are
+  // no branches.
+  c.r.Remove(c.spur, ReebGraph::kNone);
+  for (std::uint32_t v : c.branch) c.r.Remove(v, ReebGraph::kNone);
+  ASSERT_TRUE(PruneSpurs(c.points, SpurOptions{}, &c.r, nullptr).ok());
+  EXPECT_EQ(c.r.Nodes().size(), 11u);
+}
+
+TEST(PruneSpurs, Cancelled) {
+  SpurCase c;
+  RunControl control;
+  control.Cancel();
+  EXPECT_EQ(PruneSpurs(c.points, SpurOptions{}, &c.r, &control).code(), absl::StatusCode::kCancelled);
+}
+
+// ---- BridgeGaps ------------------------------------------------------------------
+
+// Chains of unit rings along x, one per [start, end) given, each its own
+// component; median spacing 0.1.
+struct BridgeCase {
+  ReebGraph r;
+  WorkingPoints points;
+  NeighborGraph graph;
+  std::vector<std::vector<std::uint32_t>> chains;
+  explicit BridgeCase(const std::vector<std::pair<double, double>>& spans) {
+    std::vector<Vec3> pos;
+    std::vector<std::vector<std::vector<std::uint32_t>>> members;
+    for (const auto& [x0, x1] : spans) {
+      members.emplace_back();
+      for (double x = x0; x <= x1 + 1e-9; x += 1) {
+        std::vector<std::uint32_t> m;
+        for (const Vec3& p : testing_util::RingSamples({x, 0, 0}, 1, 16, 0)) {
+          m.push_back(static_cast<std::uint32_t>(pos.size()));
+          pos.push_back(p);
+        }
+        members.back().push_back(m);
+      }
+    }
+    points = testing_util::HandPoints(pos);
+    graph.median_spacing = 0.1;
+    r.slab = 0.3;
+    for (std::size_t c = 0; c < members.size(); ++c) {
+      chains.emplace_back();
+      for (std::size_t i = 0; i < members[c].size(); ++i) {
+        chains.back().push_back(r.AddNode(members[c][i], std::int64_t(i)));
+        if (i > 0) r.AddEdge(chains.back()[i - 1], chains.back()[i]);
+      }
+    }
+  }
+  bool Joined(std::uint32_t a, std::uint32_t b) const {
+    const auto& nb = r.neighbors(a);
+    return std::binary_search(nb.begin(), nb.end(), b);
+  }
+};
+
+TEST(BridgeGaps, SmallGapBridgedBetweenTheClosestNodes) {
+  // Two chains 0 .. 5 and 5.5 .. 10.5: a gap of 0.5 (5 spacings, under 12).
+  BridgeCase c({{0, 5}, {5.5, 10.5}});
+  ASSERT_EQ(Components(c.r), 2u);
+  ASSERT_TRUE(BridgeGaps(c.points, c.graph, BridgeOptions{}, &c.r, nullptr).ok());
+  EXPECT_EQ(Components(c.r), 1u);
+  EXPECT_TRUE(c.Joined(c.chains[0].back(), c.chains[1].front()));
+  EXPECT_EQ(testing_util::Betti1(c.r), 0u);
+}
+
+TEST(BridgeGaps, LargeGapNotBridged) {
+  // A gap of 2 (20 spacings, over 12).
+  BridgeCase c({{0, 5}, {7, 12}});
+  ASSERT_TRUE(BridgeGaps(c.points, c.graph, BridgeOptions{}, &c.r, nullptr).ok());
+  EXPECT_EQ(Components(c.r), 2u);
+  // A larger max_gap bridges it; 0 disables the pass.
+  BridgeOptions wide;
+  wide.max_gap = 25;
+  BridgeCase d({{0, 5}, {7, 12}});
+  ASSERT_TRUE(BridgeGaps(d.points, d.graph, wide, &d.r, nullptr).ok());
+  EXPECT_EQ(Components(d.r), 1u);
+  BridgeOptions off;
+  off.max_gap = 0;
+  BridgeCase e({{0, 5}, {5.5, 10.5}});
+  ASSERT_TRUE(BridgeGaps(e.points, e.graph, off, &e.r, nullptr).ok());
+  EXPECT_EQ(Components(e.r), 2u);
+}
+
+TEST(BridgeGaps, NearestFirstWithoutCycles) {
+  // Three chains, gaps 0.3 and 0.6, and a fourth 3 away: the first three are
+  // joined in a row (a tree of bridges), the fourth stays apart.
+  BridgeCase c({{0, 3}, {3.3, 6.3}, {6.9, 9.9}, {12.9, 15.9}});
+  ASSERT_TRUE(BridgeGaps(c.points, c.graph, BridgeOptions{}, &c.r, nullptr).ok());
+  EXPECT_EQ(Components(c.r), 2u);
+  EXPECT_EQ(testing_util::Betti1(c.r), 0u);
+  EXPECT_TRUE(c.Joined(c.chains[0].back(), c.chains[1].front()));
+  EXPECT_TRUE(c.Joined(c.chains[1].back(), c.chains[2].front()));
+  for (std::uint32_t v : c.chains[3]) {
+    for (std::uint32_t u : c.r.neighbors(v)) {
+      EXPECT_NE(std::find(c.chains[3].begin(), c.chains[3].end(), u), c.chains[3].end());
+    }
+  }
+}
+
+// ---- SimplifyLoops ---------------------------------------------------------------
+
+// A tube along x (0 .. 20), levels of 1 in x. Between x = 8 and 12, samples
+// with angles in `gap` are missing: there the slabs are two pieces, upper
+// (y > 0) and lower, and the Reeb graph has a loop.
+struct SlitTube {
+  Hand h;
+  std::vector<std::uint32_t> upper, lower;
+  explicit SlitTube(const std::function<bool(double angle)>& gap) {
+    AddTube(h.samples, 0, {0, 0, 0}, {1, 0, 0}, 0, 20,
+            [&](double x, double t) { return x < 8 - 1e-9 || x > 12 - 1e-9 || !gap(t); });
+    h.Finish();
+    h.reeb.slab = 1;
+    std::vector<std::uint32_t> prev;
+    for (int level = 0; level < 20; ++level) {
+      auto in_level = [&, level](std::uint32_t i) {
+        const double x = h.samples.pos[i][0];
+        return x >= level - 1e-9 && x < level + 1 - 1e-9;
+      };
+      std::vector<std::uint32_t> now;
+      if (level >= 8 && level < 12) {
+        now.push_back(h.Node(level, [&](std::uint32_t i) { return in_level(i) && h.samples.pos[i][2] > 0; }));
+        now.push_back(h.Node(level, [&](std::uint32_t i) { return in_level(i) && h.samples.pos[i][2] < 0; }));
+        upper.push_back(now[0]);
+        lower.push_back(now[1]);
+      } else {
+        now.push_back(h.Node(level, in_level));
+      }
+      for (std::uint32_t a : prev) {
+        for (std::uint32_t b : now) {
+          // Pieces meet where they share a side (or one is whole).
+          if (prev.size() == 1 || now.size() == 1 || (a == prev[0]) == (b == now[0])) h.reeb.AddEdge(a, b);
+        }
+      }
+      prev = now;
+    }
+  }
+};
+
+// Missing strips: ring samples k (of 63, at angle 2 pi k / 63) within
+// `half` samples of the planes z = 0 (AddTube's ring for an axis along x puts
+// angle 0 at -y and pi at +y): at k = 62, 0 (t = 0) and k = 31, 32 (t = pi)
+// for half = 1, and 2 * half samples on each side in general.
+bool Slit(double t, int half) {
+  const long k = std::lround(t * 63 / (2 * kPi));
+  const bool at_zero = k < half || k >= 63 - half;                  // 63 - half .. 62, 0 .. half - 1
+  const bool at_pi = k >= 32 - half && k < 32 + half;               // 32 - half .. 31 + half
+  return at_zero || at_pi;
+}
+
+TEST(SimplifyLoops, SmallLoopAcrossASamplingGapIsMerged) {
+  // Strips of 2 missing samples (a gap of 0.3, about 2.1 spacings: wider than
+  // an edge reaches, narrower than loops.min_width = 2.5 spacings).
+  SlitTube c([](double t) { return Slit(t, 1); });
+  ASSERT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  // The width rule alone merges it (inside_winding = 1: nothing is inside).
+  LoopOptions width_only;
+  width_only.inside_winding = 1;
+  ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, width_only, &c.h.reeb, nullptr).ok());
+  EXPECT_TRUE(c.h.reeb.FindLoops().empty());
+  for (std::size_t i = 0; i < c.upper.size(); ++i) {
+    EXPECT_NE(c.h.reeb.alive(c.upper[i]), c.h.reeb.alive(c.lower[i])) << "level " << 8 + i;
+  }
+  EXPECT_EQ(c.h.reeb.Nodes().size(), 20u);
+}
+
+TEST(SimplifyLoops, HoleInTheSurfaceIsMergedByItsWindingNumber) {
+  // Strips of 14 missing samples (a gap of about 1.4: 10 spacings): too wide
+  // for the width rule, but the segment between the two pieces runs inside
+  // the tube.
+  {
+    SlitTube c([](double t) { return Slit(t, 7); });
+    ASSERT_EQ(c.h.reeb.FindLoops().size(), 1u);
+    LoopOptions width_only;
+    width_only.inside_winding = 1;
+    ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, width_only, &c.h.reeb, nullptr).ok());
+    EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u) << "the width rule merged a wide gap";
+  }
+  SlitTube c([](double t) { return Slit(t, 7); });
+  LoopOptions winding_only;
+  winding_only.min_width = 0;
+  ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, winding_only, &c.h.reeb, nullptr).ok());
+  EXPECT_TRUE(c.h.reeb.FindLoops().empty());
+  EXPECT_EQ(c.h.reeb.Nodes().size(), 20u);
+}
+
+// Two parallel tubes along x at y = -+d, joined at both ends by a node holding
+// both: a tunnel of the shape.
+struct TwoTubes {
+  Hand h;
+  explicit TwoTubes(double d) {
+    AddTube(h.samples, 0, {0, -d, 0}, {1, 0, 0}, 0, 20);
+    AddTube(h.samples, 1, {0, d, 0}, {1, 0, 0}, 0, 20);
+    h.Finish();
+    h.reeb.slab = 1;
+    std::vector<std::uint32_t> prev;
+    for (int level = 0; level < 20; ++level) {
+      auto in_level = [&, level](std::uint32_t i) {
+        const double x = h.samples.pos[i][0];
+        return x >= level - 1e-9 && x < level + 1 - 1e-9;
+      };
+      std::vector<std::uint32_t> now;
+      if (level == 0 || level == 19) {
+        now.push_back(h.Node(level, in_level));
+      } else {
+        for (int tag : {0, 1}) {
+          now.push_back(h.Node(level, [&, tag](std::uint32_t i) { return in_level(i) && h.samples.tag[i] == tag; }));
+        }
+      }
+      for (std::uint32_t a : prev) {
+        for (std::uint32_t b : now) {
+          if (prev.size() == 1 || now.size() == 1 || (a == prev[0]) == (b == now[0])) h.reeb.AddEdge(a, b);
+        }
+      }
+      prev = now;
+    }
+  }
+};
+
+TEST(SimplifyLoops, WideTunnelIsKept) {
+  // Tube surfaces 3 apart (21 spacings), the space between them empty.
+  TwoTubes c(2.5);
+  ASSERT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  const std::size_t nodes = c.h.reeb.Nodes().size();
+  ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, nullptr).ok());
+  EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  EXPECT_EQ(c.h.reeb.Nodes().size(), nodes);
+}
+
+TEST(SimplifyLoops, TwoSeparateTubesCloseTogetherAreNotFused) {
+  // Surfaces 0.28 apart (2 spacings, under min_width): the loop counts as a
+  // sampling gap, but the two pieces together are no circle.
+  TwoTubes c(1.14);
+  ASSERT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, nullptr).ok());
+  EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
+}
+
+// ---- SplitKisses -----------------------------------------------------------------
+
+// Two tubes crossing like an X in 3-D: A along (1, 0.3, 0) at z = +1, B along
+// (1, -0.3, 0) at z = -1; their surfaces touch at x = 10 and lie within an
+// edge's reach (0.17) of each other for x in 8.6 .. 11.4. Levels of 1 in x.
+// Joined at the bottom (level 0 holds both, like legs at a hip), free at the
+// top; where they touch (levels 8 .. 11) each slab is one piece holding both
+// cross-sections, so the Reeb graph has a loop closing there.
+struct Kiss {
+  Hand h;
+  std::vector<std::uint32_t> kiss;
+  Kiss() {
+    AddTube(h.samples, 0, {0, -3, 1}, {1, 0.3, 0}, 0, 20);
+    AddTube(h.samples, 1, {0, 3, -1}, {1, -0.3, 0}, 0, 20);
+    h.Finish();
+    h.reeb.slab = 1;
+    std::vector<std::uint32_t> prev;
+    for (int level = 0; level < 20; ++level) {
+      auto in_level = [&, level](std::uint32_t i) {
+        const double x = h.samples.pos[i][0];
+        return x >= level && x < level + 1;
+      };
+      std::vector<std::uint32_t> now;
+      if (level == 0 || (level >= 8 && level <= 11)) {
+        now.push_back(h.Node(level, in_level));
+        if (level != 0) kiss.push_back(now.back());
+      } else {
+        for (int tag : {0, 1}) {
+          now.push_back(h.Node(level, [&, tag](std::uint32_t i) { return in_level(i) && h.samples.tag[i] == tag; }));
+        }
+      }
+      for (std::uint32_t a : prev) {
+        for (std::uint32_t b : now) {
+          if (prev.size() == 1 || now.size() == 1 || (a == prev[0]) == (b == now[0])) h.reeb.AddEdge(a, b);
+        }
+      }
+      prev = now;
+    }
+  }
+};
+
+TEST(SplitKisses, TwoTouchingTubesAreSplit) {
+  Kiss c;
+  ASSERT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  const std::size_t before = c.h.reeb.Nodes().size();
+  ASSERT_TRUE(SplitKisses(c.h.points, c.h.graph, KissOptions{}, &c.h.reeb, nullptr).ok());
+  EXPECT_TRUE(c.h.reeb.FindLoops().empty());
+  for (std::uint32_t v : c.kiss) EXPECT_FALSE(c.h.reeb.alive(v));
+  EXPECT_EQ(c.h.reeb.Nodes().size(), before + 4);  // 4 pieces, each in two
+  EXPECT_EQ(Components(c.h.reeb), 1u);
+  // Every node now holds samples of one tube only (the bottom: both).
+  for (std::uint32_t v : c.h.reeb.Nodes()) {
+    if (c.h.reeb.level(v) == 0) continue;
+    int tags[2] = {0, 0};
+    for (std::uint32_t s : c.h.reeb.members(v)) ++tags[c.h.samples.tag[s]];
+    EXPECT_TRUE(tags[0] == 0 || tags[1] == 0)
+        << "node " << v << " at level " << c.h.reeb.level(v) << " holds " << tags[0] << " + " << tags[1];
+  }
+  // Each tube is a path again from the bottom to its free end: two ends.
+  std::size_t ends = 0;
+  for (std::uint32_t v : c.h.reeb.Nodes()) ends += c.h.reeb.neighbors(v).size() == 1;
+  EXPECT_EQ(ends, 2u);
+}
+
+TEST(SplitKisses, DisabledOrNotPinchedLeavesTheLoop) {
+  {
+    Kiss c;
+    KissOptions off;
+    off.enabled = false;
+    ASSERT_TRUE(SplitKisses(c.h.points, c.h.graph, off, &c.h.reeb, nullptr).ok());
+    EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  }
+  {
+    Kiss c;
+    KissOptions strict;
+    strict.pinch_ratio = 0;  // nothing counts as pinched
+    ASSERT_TRUE(SplitKisses(c.h.points, c.h.graph, strict, &c.h.reeb, nullptr).ok());
+    EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  }
+  {
+    // A real tunnel (two tubes joined at both ends) is no kiss.
+    TwoTubes t(2.5);
+    ASSERT_TRUE(SplitKisses(t.h.points, t.h.graph, KissOptions{}, &t.h.reeb, nullptr).ok());
+    EXPECT_EQ(t.h.reeb.FindLoops().size(), 1u);
+  }
+}
+
+TEST(ReebCleanup, Cancelled) {
+  Kiss c;
+  RunControl control;
+  control.Cancel();
+  EXPECT_EQ(SplitKisses(c.h.points, c.h.graph, KissOptions{}, &c.h.reeb, &control).code(),
+            absl::StatusCode::kCancelled);
+  EXPECT_EQ(SimplifyLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, &control).code(),
+            absl::StatusCode::kCancelled);
+  BridgeCase b({{0, 5}, {5.5, 10.5}});
+  EXPECT_EQ(BridgeGaps(b.points, b.graph, BridgeOptions{}, &b.r, &control).code(),
+            absl::StatusCode::kCancelled);
+}
+
+}  // namespace
+}  // namespace ogskel
