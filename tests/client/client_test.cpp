@@ -170,7 +170,7 @@ TEST_F(ClientTest, InvalidInputIsInvalidArgumentWithoutRetry) {
   EXPECT_THAT(std::string(r.status().message()), HasSubstr("10"));
   EXPECT_EQ(retries, 0);
   SkeletonizeOptions o;
-  o.slab_width = -1;  // validated before anything is sent
+  o.reeb.slab_width = -1;  // validated before anything is sent
   EXPECT_EQ(client_->Skeletonize(View(small_), o).status().code(),
             absl::StatusCode::kInvalidArgument);
 }

@@ -174,7 +174,7 @@ TEST_F(ServerTest, RawModeAndExplicitKMatchInProcess) {
   const std::vector<float> xyz = Scan(synthetic::Shape::kRing, 8000, 5);
   SkeletonizeOptions options;
   options.raw = true;
-  options.max_points_per_leaf = 40;
+  options.octree.max_points_per_leaf = 40;
   auto local = skeletonize(PointCloudView{xyz.data(), xyz.size() / 3}, options);
   ASSERT_TRUE(local.ok()) << local.status();
   SkeletonizeRequest o = OptionsMessage(40);
