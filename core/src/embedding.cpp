@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "absl/status/status.h"
 #include "geometry.h"
@@ -30,6 +31,83 @@ CellMoments MomentsOfSamples(const WorkingPoints& points, const std::vector<std:
   return m;
 }
 
+// Moves nodes to the point of their samples' bounding box that is farthest
+// from the surface while inside it (EmbeddingOptions::medial_nodes).
+class MedialPlacer {
+ public:
+  // `centres`: the nodes' centroids, inside the shape: the median winding
+  // number there says how closed the scan is.
+  MedialPlacer(const WorkingPoints& points, const NeighborGraph& graph, const ReebGraph& reeb,
+               const std::vector<Vec3>& centres)
+      : points_(points), inward_(InwardNormals(points, graph, reeb)), winding_(points, graph, inward_),
+        surface_(KeptPositions(points, graph)), tree_(surface_) {
+    std::vector<double> w;
+    for (const Vec3& c : centres) w.push_back(winding_.At(c));
+    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+    inside_ = 0.5 * std::clamp(w[w.size() / 2], 0.25, 1.0);
+  }
+
+  // A 5 x 5 x 5 grid over the box, then a 3 x 3 x 3 one around its best point
+  // at a fifth of the step; the radius becomes the distance from there to the
+  // nearest sample (the inscribed ball's, whatever part of the cross-section
+  // was scanned). Sets with fewer than 16 samples, or collinear or coplanar
+  // ones (they bound no inside), keep their position and radius.
+  void Place(const std::vector<std::uint32_t>& samples, Vec3* position, double* radius) const {
+    if (samples.size() < 16) return;
+    const auto eig = geometry::SymmetricEigen(MomentsOfSamples(points_, samples).cov);
+    if (!(eig.values[0] > 1e-6 * eig.values[2])) return;
+    Vec3 lo = points_.position[samples[0]], hi = lo;
+    for (std::uint32_t s : samples) {
+      for (int a = 0; a < 3; ++a) {
+        lo[a] = std::min(lo[a], points_.position[s][a]);
+        hi[a] = std::max(hi[a], points_.position[s][a]);
+      }
+    }
+    Vec3& best = *position;
+    double best_d = std::sqrt(tree_.NearestOne(best, kNone).first);
+    constexpr int kSteps = 5;
+    Vec3 step;
+    for (int a = 0; a < 3; ++a) step[a] = (hi[a] - lo[a]) / kSteps;
+    Vec3 centre{lo[0] + 2.5 * step[0], lo[1] + 2.5 * step[1], lo[2] + 2.5 * step[2]};
+    for (int round = 0; round < 2; ++round) {
+      const int half = round == 0 ? 2 : 1;
+      Vec3 next = best;
+      for (int i = -half; i <= half; ++i) {
+        for (int j = -half; j <= half; ++j) {
+          for (int k = -half; k <= half; ++k) {
+            const Vec3 q{centre[0] + i * step[0], centre[1] + j * step[1], centre[2] + k * step[2]};
+            const double d = std::sqrt(tree_.NearestOne(q, kNone).first);
+            if (d > best_d && winding_.At(q) >= inside_) {
+              best_d = d;
+              next = q;
+            }
+          }
+        }
+      }
+      best = next;
+      centre = best;
+      step = geometry::Scale(step, 1.0 / kSteps);
+    }
+    *radius = best_d;
+  }
+
+ private:
+  static std::vector<KdTree::Point> KeptPositions(const WorkingPoints& points, const NeighborGraph& graph) {
+    std::vector<KdTree::Point> out;
+    for (std::uint32_t s = 0; s < points.size(); ++s) {
+      if (!graph.stray[s]) out.push_back(points.position[s]);
+    }
+    return out;
+  }
+
+  const WorkingPoints& points_;
+  std::vector<Vec3> inward_;
+  WindingNumber winding_;
+  std::vector<KdTree::Point> surface_;
+  KdTree tree_;
+  double inside_ = 0;
+};
+
 }  // namespace
 
 absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree,
@@ -57,56 +135,12 @@ absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree
     }
     sk.nodes.push_back(node);
   }
+  std::optional<MedialPlacer> medial;
   if (options.medial_nodes && !nodes.empty()) {
-    const std::vector<Vec3> inward = InwardNormals(points, graph, reeb);
-    const WindingNumber winding(points, graph, inward);
-    std::vector<double> w;
-    for (std::uint32_t v : nodes) w.push_back(winding.At(sk.nodes[index[v]].position));
-    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
-    const double inside = 0.5 * std::clamp(w[w.size() / 2], 0.25, 1.0);
-    std::vector<KdTree::Point> kept;
-    for (std::uint32_t s = 0; s < points.size(); ++s) {
-      if (!graph.stray[s]) kept.push_back(points.position[s]);
-    }
-    const KdTree surface(kept);
-    for (std::uint32_t v : nodes) {
-      const auto& mem = reeb.members(v);
-      if (mem.size() < 16) continue;
-      Vec3 lo = points.position[mem[0]], hi = lo;
-      for (std::uint32_t s : mem) {
-        for (int a = 0; a < 3; ++a) {
-          lo[a] = std::min(lo[a], points.position[s][a]);
-          hi[a] = std::max(hi[a], points.position[s][a]);
-        }
-      }
-      Vec3& best = sk.nodes[index[v]].position;
-      double best_d = std::sqrt(surface.NearestOne(best, kNone).first);
-      // A 5 x 5 x 5 grid over the box, then a 3 x 3 x 3 one around its best
-      // point at a fifth of the step.
-      constexpr int kSteps = 5;
-      Vec3 step;
-      for (int a = 0; a < 3; ++a) step[a] = (hi[a] - lo[a]) / kSteps;
-      Vec3 centre{lo[0] + 2.5 * step[0], lo[1] + 2.5 * step[1], lo[2] + 2.5 * step[2]};
-      for (int round = 0; round < 2; ++round) {
-        const int half = round == 0 ? 2 : 1;
-        Vec3 next = best;
-        for (int i = -half; i <= half; ++i) {
-          for (int j = -half; j <= half; ++j) {
-            for (int k = -half; k <= half; ++k) {
-              const Vec3 q{centre[0] + i * step[0], centre[1] + j * step[1], centre[2] + k * step[2]};
-              const double d = std::sqrt(surface.NearestOne(q, kNone).first);
-              if (d > best_d && winding.At(q) >= inside) {
-                best_d = d;
-                next = q;
-              }
-            }
-          }
-        }
-        best = next;
-        centre = best;
-        step = geometry::Scale(step, 1.0 / kSteps);
-      }
-    }
+    std::vector<Vec3> centres;
+    for (const SkeletonNode& n : sk.nodes) centres.push_back(n.position);
+    medial.emplace(points, graph, reeb, centres);
+    for (std::uint32_t v : nodes) medial->Place(reeb.members(v), &sk.nodes[index[v]].position, &sk.nodes[index[v]].radius);
   }
   if (control && control->cancelled()) return Cancelled();
   // Edges, each through the centroid of the samples where the two pieces meet.
@@ -150,6 +184,7 @@ absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree
       SkeletonNode mid;
       mid.position = m.mean;
       mid.radius = std::sqrt(std::max(0.0, m.cov[0] + m.cov[3] + m.cov[5]));
+      if (medial) medial->Place(b, &mid.position, &mid.radius);
       const auto id = static_cast<std::uint32_t>(sk.nodes.size());
       sk.nodes.push_back(mid);
       sk.edges.push_back({edges[k][0], id});

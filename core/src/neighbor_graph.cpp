@@ -88,6 +88,7 @@ absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
   for (std::uint32_t i = 0; i < n; ++i) {
     if (!g.stray[i]) kept.push_back(i);
     any_stray |= g.stray[i] != 0;
+    if (g.stray[i]) g.spacing[i] = 0;
   }
   if (kept.empty()) return absl::InvalidArgumentError("every point was dropped as a stray point");
   // Spacing among the kept samples: where strays were among the k nearest, the

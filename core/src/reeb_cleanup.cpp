@@ -69,6 +69,10 @@ Branches SplitPath(const ReebGraph& r, const std::vector<std::uint32_t>& path) {
 
 // ---- SplitKisses ----
 
+// Two touching tubes' axes are at least this many times the sum of their
+// radii apart (side by side: about 1; crossing: 0).
+constexpr double kKissAxisGap = 0.6;
+
 // One attempt; true when a chain was split.
 bool SplitOneKiss(const WorkingPoints& points, const NeighborGraph& graph, const KissOptions& o,
                   ReebGraph& r) {
@@ -100,32 +104,47 @@ bool SplitOneKiss(const WorkingPoints& points, const NeighborGraph& graph, const
     double pinch = 1;
     for (std::uint32_t z : chain) pinch = std::min(pinch, CentroidGapRatio(points, r.members(z)));
     if (pinch >= o.pinch_ratio) continue;
-    // Pair the tubes: each lower end continues into the upper end that lies
-    // nearer to it.
+    // Pair the tubes: of the two ways to pair the lower ends with the upper
+    // ones, the one whose axes split the chain into the more coherent halves
+    // (each sample goes to the nearer axis).
     std::uint32_t a = downs[0], b = downs[1], c = ups[0], d = ups[1];
     const Vec3 ca = cen(a), cb = cen(b);
     Vec3 cc = cen(c), cd = cen(d);
-    if (geometry::Distance(ca, cc) + geometry::Distance(cb, cd) >
-        geometry::Distance(ca, cd) + geometry::Distance(cb, cc)) {
+    auto split = [&](const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1, double* worst) {
+      std::vector<std::array<std::vector<std::uint32_t>, 2>> out;
+      *worst = 1;
+      for (std::uint32_t z : chain) {
+        std::array<std::vector<std::uint32_t>, 2> h;
+        for (std::uint32_t smp : r.members(z)) {
+          const Vec3& p = points.position[smp];
+          h[LineDistance(p, a0, a1) <= LineDistance(p, b0, b1) ? 0 : 1].push_back(smp);
+        }
+        if (h[0].size() < 8 || h[1].size() < 8) {
+          *worst = 0;
+          return out;
+        }
+        *worst = std::min({*worst, CentroidGapRatio(points, h[0]), CentroidGapRatio(points, h[1])});
+        out.push_back(std::move(h));
+      }
+      return out;
+    };
+    double worst_half = 0, crossed = 0;
+    auto halves = split(ca, cc, cb, cd, &worst_half);
+    auto halves_crossed = split(ca, cd, cb, cc, &crossed);
+    if (crossed > worst_half) {
       std::swap(c, d);
       std::swap(cc, cd);
-    }
-    std::vector<std::array<std::vector<std::uint32_t>, 2>> halves;
-    double worst_half = 1;
-    for (std::uint32_t z : chain) {
-      std::array<std::vector<std::uint32_t>, 2> h;
-      for (std::uint32_t s : r.members(z)) {
-        const Vec3& p = points.position[s];
-        h[LineDistance(p, ca, cc) <= LineDistance(p, cb, cd) ? 0 : 1].push_back(s);
-      }
-      if (h[0].size() < 8 || h[1].size() < 8) {
-        worst_half = 0;
-        break;
-      }
-      worst_half = std::min({worst_half, CentroidGapRatio(points, h[0]), CentroidGapRatio(points, h[1])});
-      halves.push_back(std::move(h));
+      halves = std::move(halves_crossed);
+      worst_half = crossed;
     }
     if (worst_half < std::max(o.half_ratio, 1.1 * pinch)) continue;
+    // Touching tubes pass by each other: their axes stay about the sum of
+    // their radii apart. Tubes whose axes cross (a window frame's crossing)
+    // are fused, not touching.
+    if (SegmentDistance(ca, cc, cb, cd) <
+        kKissAxisGap * (Spread(points, r.members(a)) + Spread(points, r.members(b)))) {
+      continue;
+    }
     // Other neighbours of the chain keep an edge to the halves they touch.
     std::set<std::uint32_t> others;
     for (std::uint32_t z : chain) others.insert(r.neighbors(z).begin(), r.neighbors(z).end());

@@ -105,6 +105,34 @@ double CircleResidual(const WorkingPoints& points, const std::vector<std::uint32
   return std::sqrt(sum2 / double(xy.size())) / r;
 }
 
+double SegmentDistance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) {
+  // Closest points of two segments (Ericson, Real-Time Collision Detection 5.1.9).
+  const Vec3 d1 = geometry::Sub(p1, p0), d2 = geometry::Sub(q1, q0), r = geometry::Sub(p0, q0);
+  const double a = geometry::Dot(d1, d1), e = geometry::Dot(d2, d2), f = geometry::Dot(d2, r);
+  double s = 0, t = 0;
+  if (a <= 1e-300 && e <= 1e-300) return geometry::Norm(r);
+  if (a <= 1e-300) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = geometry::Dot(d1, r);
+    if (e <= 1e-300) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = geometry::Dot(d1, d2), denom = a * e - b * b;
+      s = denom > 0 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0;
+      t = (b * s + f) / e;
+      if (t < 0) {
+        t = 0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1) {
+        t = 1;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  return geometry::Distance(geometry::Add(p0, geometry::Scale(d1, s)), geometry::Add(q0, geometry::Scale(d2, t)));
+}
+
 double LineDistance(const Vec3& q, const Vec3& p0, const Vec3& p1) {
   const Vec3 u = geometry::Normalized(geometry::Sub(p1, p0));
   const Vec3 d = geometry::Sub(q, p0);

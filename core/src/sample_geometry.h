@@ -36,6 +36,9 @@ double MinDistance(const WorkingPoints& points, const std::vector<std::uint32_t>
 // the samples, relative to the circle's radius; 9 when no circle fits.
 double CircleResidual(const WorkingPoints& points, const std::vector<std::uint32_t>& samples);
 
+// Shortest distance between the segments p0-p1 and q0-q1.
+double SegmentDistance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1);
+
 // Distance of q from the line through p0 and p1.
 double LineDistance(const Vec3& q, const Vec3& p0, const Vec3& p1);
 

@@ -34,11 +34,12 @@ TEST_F(RemoteCli, NonDefaultOptionsGiveTheLocalResult) {
   ASSERT_TRUE(StartServer());
   ASSERT_EQ(Run("generate tree -o tree.ply --points 20000 --noise 0.02 --quiet").code, 0);
   const std::string flags =
-      " --reduction ev_pairs --max-points-per-leaf 60 --slab-width 3 --local-slab-width 0 "
-      "--recenter=false --remove-stray-points=false --spur-length 0.5 --spur-min-weight 0.1 "
-      "--bridge-gap 1 --min-component-fraction 0.05 --long-edge-factor 3 --loop-collapse 4 "
-      "--node-spacing 2 --smoothing-iterations 3 --max-depth 12 --degenerate-floor 0.2 "
-      "--stray-min-neighbors 6 --quiet";
+      " --sampling-max-working-points 5000 --neighbors-spacing-neighbors 6 --neighbors-edge-radius 1.3 "
+      "--neighbors-stray-factor 4 --reeb-slab-width 4 --reeb-gap-fill-straightness 0.8 "
+      "--reeb-min-component-fraction 0.05 --kisses-pinch-ratio 0.25 --kisses-half-ratio 0.1 "
+      "--kisses-max-chain 6 --loops-min-width 3 --loops-inside-winding 0.4 --loops-coherence-residual 0.2 "
+      "--bridges-max-gap 8 --spurs-min-slabs 1.5 --spurs-min-reach 0.7 --embedding-boundary-nodes=false "
+      "--embedding-medial-nodes=false --quiet";
   ASSERT_EQ(Run("skeletonize tree.ply -o local.json --labels local.labels" + flags).code, 0);
   const testing_support::CliResult r =
       Run("skeletonize tree.ply -o remote.json --labels remote.labels --server " + address_ + flags);
@@ -48,7 +49,13 @@ TEST_F(RemoteCli, NonDefaultOptionsGiveTheLocalResult) {
   ASSERT_EQ(Run("skeletonize tree.ply -o default.json --quiet --server " + address_).code, 0);
   EXPECT_NE(Read("default.json"), Read("remote.json"));
   // Out of range: refused before anything is sent, naming the flag.
-  EXPECT_EQ(Run("skeletonize tree.ply --slab-width 500 --server " + address_).code, 2);
+  EXPECT_EQ(Run("skeletonize tree.ply --reeb-slab-width 500 --server " + address_).code, 2);
+  // The paper's options too.
+  const std::string paper = " --raw --octree-max-points-per-leaf 60 --octree-max-depth 12 "
+                            "--octree-graph-degenerate-floor 0.2 --quiet";
+  ASSERT_EQ(Run("skeletonize tree.ply -o local_raw.json" + paper).code, 0);
+  ASSERT_EQ(Run("skeletonize tree.ply -o remote_raw.json --server " + address_ + paper).code, 0);
+  EXPECT_EQ(Read("remote_raw.json"), Read("local_raw.json"));
 }
 
 TEST_F(RemoteCli, GeoreferencedCloudThroughTheServer) {

@@ -116,36 +116,35 @@ TEST_F(Cli, EveryCoreOptionIsAFlagAndValidatedByName) {
     EXPECT_THAT(help.out, HasSubstr("  " + flag)) << info.name;
   }
   ASSERT_EQ(Run("generate ring -o ring.ply --points 4000 --quiet").code, 0);
-  Result r = Run("skeletonize ring.ply --slab-width 0.1");
+  Result r = Run("skeletonize ring.ply --reeb-slab-width 0.1");
   EXPECT_EQ(r.code, 2);
-  EXPECT_THAT(r.err, HasSubstr("--slab-width: slab_width must be in [0.25, 100], got 0.1"));
-  r = Run("skeletonize ring.ply --max_depth=0");
+  EXPECT_THAT(r.err, HasSubstr("--reeb-slab-width: reeb.slab_width must be in [1, 100], got 0.1"));
+  r = Run("skeletonize ring.ply --octree_max_depth=0");
   EXPECT_EQ(r.code, 2);
-  EXPECT_THAT(r.err, HasSubstr("--max-depth: max_depth must be 1 .."));
-  r = Run("skeletonize ring.ply --reduction fast");
+  EXPECT_THAT(r.err, HasSubstr("--octree-max-depth: octree.max_depth must be 1 .."));
+  r = Run("skeletonize ring.ply --spurs-min-reach fast");
   EXPECT_EQ(r.code, 2);
-  EXPECT_THAT(r.err, HasSubstr("--reduction: invalid value 'fast' (expected one of geodesic_slabs, ev_pairs)"));
-  r = Run("skeletonize ring.ply --recenter=maybe");
+  EXPECT_THAT(r.err, HasSubstr("--spurs-min-reach: invalid value 'fast' (expected a number)"));
+  r = Run("skeletonize ring.ply --kisses-enabled=maybe");
   EXPECT_EQ(r.code, 2);
-  EXPECT_THAT(r.err, HasSubstr("--recenter: invalid value 'maybe'"));
-  EXPECT_EQ(Run("skeletonize ring.ply --k 10 --max-points-per-leaf 10").code, 2);
+  EXPECT_THAT(r.err, HasSubstr("--kisses-enabled: invalid value 'maybe'"));
+  EXPECT_EQ(Run("skeletonize ring.ply --k 10 --octree-max-points-per-leaf 10").code, 2);
 
   // Flags reach the core: the CLI's file equals the in-process run with the
   // same options, and differs from the default run.
   const std::string flags =
-      "--reduction ev_pairs --slab-width 3 --recenter=false --spur-length 0.5 "
-      "--smoothing-iterations 2 --node-spacing 2 --min_component_fraction 0.1";
+      "--reeb-slab-width 4 --kisses-enabled=false --spurs-min-reach 0.5 --embedding-boundary-nodes=false "
+      "--neighbors-edge-radius 1.4 --reeb_min_component_fraction 0.1";
   ASSERT_EQ(Run("skeletonize ring.ply -o tuned.json --quiet " + flags).code, 0);
   ASSERT_EQ(Run("skeletonize ring.ply -o default.json --quiet").code, 0);
   EXPECT_NE(Read("tuned.json"), Read("default.json"));
   SkeletonizeOptions o;
-  o.reduction = SkeletonizeOptions::Reduction::kEVPairs;
-  o.slab_width = 3;
-  o.recenter = false;
-  o.spur_length = 0.5;
-  o.smoothing_iterations = 2;
-  o.node_spacing = 2;
-  o.min_component_fraction = 0.1;
+  o.reeb.slab_width = 4;
+  o.kisses.enabled = false;
+  o.spurs.min_reach = 0.5;
+  o.embedding.boundary_nodes = false;
+  o.neighbors.edge_radius = 1.4;
+  o.reeb.min_component_fraction = 0.1;
   auto cloud = io::ReadPointCloud((dir_ / "ring.ply").string());
   ASSERT_TRUE(cloud.ok());
   auto expected = skeletonize(cloud->view(), o);

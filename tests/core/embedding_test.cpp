@@ -88,6 +88,7 @@ struct Case {
   absl::StatusOr<Skeleton> Embed(bool boundary, bool labels) const {
     EmbeddingOptions o;
     o.boundary_nodes = boundary;
+    o.medial_nodes = false;  // centroids (medial nodes: OneSided.* in topology_test.cpp)
     return EmbedReebGraph(View(cloud), order, points, graph, reeb, o, labels, nullptr);
   }
 

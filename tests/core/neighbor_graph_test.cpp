@@ -44,9 +44,7 @@ struct BruteForce {
   std::set<std::pair<std::uint32_t, std::uint32_t>> borderline;
 };
 
-// within_candidates: only pairs where one is among the other's `candidates`
-// nearest samples (by distance, then index), as BuildNeighborGraph examines.
-BruteForce Evaluate(const WorkingPoints& w, const NeighborGraphOptions& o, bool within_candidates = false) {
+BruteForce Evaluate(const WorkingPoints& w, const NeighborGraphOptions& o) {
   const std::size_t n = w.size();
   const std::size_t k = static_cast<std::size_t>(o.spacing_neighbors);
   BruteForce b;
@@ -76,22 +74,9 @@ BruteForce Evaluate(const WorkingPoints& w, const NeighborGraphOptions& o, bool 
     kept.push_back(b.spacing[i]);
   }
   b.median = Median(kept);
-  std::set<std::pair<std::uint32_t, std::uint32_t>> candidate;
-  if (within_candidates) {
-    for (std::uint32_t i = 0; i < n; ++i) {
-      std::vector<std::pair<double, std::uint32_t>> d;
-      for (std::uint32_t j = 0; j < n; ++j) {
-        if (j != i) d.push_back({Dist(w.position[i], w.position[j]), j});
-      }
-      const std::size_t c = std::min<std::size_t>(static_cast<std::size_t>(o.candidates), d.size());
-      std::partial_sort(d.begin(), d.begin() + c, d.end());
-      for (std::size_t t = 0; t < c; ++t) candidate.insert(std::minmax(i, d[t].second));
-    }
-  }
   for (std::uint32_t i = 0; i < n; ++i) {
     for (std::uint32_t j = i + 1; j < n; ++j) {
       if (b.stray[i] || b.stray[j]) continue;
-      if (within_candidates && !candidate.count({i, j})) continue;
       const double d = Dist(w.position[i], w.position[j]);
       const double limit = o.edge_radius * std::max(b.spacing[i], b.spacing[j]);
       if (std::abs(d - limit) <= 1e-6 * limit) b.borderline.insert({i, j});
@@ -170,9 +155,9 @@ std::set<std::pair<std::uint32_t, std::uint32_t>> EdgesOf(const NeighborGraph& g
 
 // Compares the graph with the brute-force rule: strays, spacings, median and
 // edges (pairs at the threshold within rounding may go either way).
-void ExpectRule(const testing_util::Stages& s, const NeighborGraphOptions& o, bool within_candidates) {
+void ExpectRule(const testing_util::Stages& s, const NeighborGraphOptions& o) {
   ExpectWellFormed(s.graph, s.points);
-  const BruteForce want = Evaluate(s.points, o, within_candidates);
+  const BruteForce want = Evaluate(s.points, o);
   EXPECT_EQ(s.graph.stray, want.stray);
   for (std::uint32_t i = 0; i < s.points.size(); ++i) {
     EXPECT_NEAR(s.graph.spacing[i], want.spacing[i], 1e-6 * (1 + want.spacing[i])) << "sample " << i;
@@ -195,37 +180,24 @@ void ExpectRule(const testing_util::Stages& s, const NeighborGraphOptions& o, bo
   EXPECT_EQ(extra, 0u) << "of " << got.size() << " edges in the graph";
 }
 
-// The rule as neighbor_graph.h states it: "|p_i - p_j| <= edge_radius *
-// max(s_i, s_j)", which "needs no more than the nearest `candidates`
-// samples", on all pairs.
+// The rule as neighbor_graph.h states it, "|p_i - p_j| <= edge_radius *
+// max(s_i, s_j)", on all pairs, for the default options and others.
 TEST(NeighborGraph, EdgesEqualTheDocumentedRuleByBruteForce) {
   for (const GraphCase& c : Clouds()) {
     SCOPED_TRACE(c.name);
-    ExpectRule(testing_util::Prepare(c.cloud), NeighborGraphOptions{}, false);
-  }
-}
-
-// What BuildNeighborGraph evaluates: the rule on the pairs where one sample
-// is among the other's `candidates` nearest.
-TEST(NeighborGraph, EdgesEqualTheRuleAmongTheNearestCandidates) {
-  for (const GraphCase& c : Clouds()) {
-    SCOPED_TRACE(c.name);
-    ExpectRule(testing_util::Prepare(c.cloud), NeighborGraphOptions{}, true);
+    ExpectRule(testing_util::Prepare(c.cloud), NeighborGraphOptions{});
   }
   synthetic::ScanOptions so;
-  so.points = 1200;
+  so.points = 3000;
   so.seed = 47;
   so.noise = 0.05;
   const Cloud tube = synthetic::GenerateScan(synthetic::Shape::kTube, so).xyz;
-  for (const auto& [k, radius, candidates] :
-       {std::tuple{4, 0.8, 12}, std::tuple{8, 2.0, 40}, std::tuple{16, 1.0, 32}, std::tuple{2, 1.2, 2}}) {
-    SCOPED_TRACE("k " + std::to_string(k) + " radius " + std::to_string(radius) + " candidates " +
-                 std::to_string(candidates));
+  for (const auto& [k, radius] : {std::pair{4, 0.8}, std::pair{8, 2.0}, std::pair{16, 1.0}, std::pair{2, 1.2}}) {
+    SCOPED_TRACE("k " + std::to_string(k) + " radius " + std::to_string(radius));
     NeighborGraphOptions o;
     o.spacing_neighbors = k;
     o.edge_radius = radius;
-    o.candidates = candidates;
-    ExpectRule(testing_util::Prepare(tube, {}, o), o, true);
+    ExpectRule(testing_util::Prepare(tube, {}, o), o);
   }
 }
 

@@ -6,6 +6,7 @@
 #include "ogskel/core/reeb_cleanup.h"
 
 #include <algorithm>
+#include <set>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -413,10 +414,20 @@ TEST(SimplifyLoops, WideTunnelIsKept) {
 TEST(SimplifyLoops, TwoSeparateTubesCloseTogetherAreNotFused) {
   // Surfaces 0.28 apart (2 spacings, under min_width): the loop counts as a
   // sampling gap, but the two pieces together are no circle.
+  // It is cut where its pieces share the fewest edges, and no node holds
+  // samples of both tubes.
   TwoTubes c(1.14);
   ASSERT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  const std::size_t nodes = c.h.reeb.Nodes().size();
   ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, nullptr).ok());
-  EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  EXPECT_EQ(c.h.reeb.FindLoops().size(), 0u);
+  EXPECT_EQ(c.h.reeb.Nodes().size(), nodes);
+  for (std::uint32_t v : c.h.reeb.Nodes()) {
+    if (c.h.reeb.level(v) == 0 || c.h.reeb.level(v) == 19) continue;  // the joined ends
+    std::set<int> tags;
+    for (std::uint32_t s : c.h.reeb.members(v)) tags.insert(c.h.samples.tag[s]);
+    EXPECT_EQ(tags.size(), 1u) << "node " << v << " fuses the tubes";
+  }
 }
 
 // ---- SplitKisses -----------------------------------------------------------------

@@ -120,8 +120,6 @@ std::vector<BadOption> BadOptions() {
   add("neighbors.edge_radius", [](O& o) { o.neighbors.edge_radius = 0.4; });
   add("neighbors.edge_radius", [](O& o) { o.neighbors.edge_radius = 4.5; });
   add("neighbors.edge_radius", [&](O& o) { o.neighbors.edge_radius = nan; });
-  add("neighbors.candidates", [](O& o) { o.neighbors.candidates = 65; });
-  add("neighbors.candidates", [](O& o) { o.neighbors.candidates = 7; });  // < spacing_neighbors
   add("neighbors.stray_factor", [](O& o) { o.neighbors.stray_factor = 1; });
   add("neighbors.stray_factor", [](O& o) { o.neighbors.stray_factor = -2; });
   add("neighbors.stray_factor", [&](O& o) { o.neighbors.stray_factor = inf; });
@@ -189,14 +187,8 @@ TEST(SkeletonizeApi, BoundaryOptionsAreValid) {
       {"floor 1", [](O& o) { o.octree_graph.degenerate_floor = 1; }},
       {"samples 64", [](O& o) { o.sampling.max_working_points = 64; }},
       {"samples 2^24", [](O& o) { o.sampling.max_working_points = 1u << 24; }},
-      {"spacing 2, candidates 2", [](O& o) {
-         o.neighbors.spacing_neighbors = 2;
-         o.neighbors.candidates = 2;
-       }},
-      {"spacing 32, candidates 64", [](O& o) {
-         o.neighbors.spacing_neighbors = 32;
-         o.neighbors.candidates = 64;
-       }},
+      {"spacing 2", [](O& o) { o.neighbors.spacing_neighbors = 2; }},
+      {"spacing 32", [](O& o) { o.neighbors.spacing_neighbors = 32; }},
       {"radius 0.5, no strays", [](O& o) {
          o.neighbors.edge_radius = 0.5;
          o.neighbors.stray_factor = 0;

@@ -27,7 +27,8 @@ struct EmbeddingOptions {
   // farthest from the surface while inside it (winding number, see
   // reeb_cleanup.h), instead of the centroid: the centroid of a thick,
   // irregular cross-section (a fist, a one-sided view's arc) need not lie on
-  // the medial axis. Found on a 5^3 grid refined once. Valid: true / false.
+  // the medial axis. Found on a 5^3 grid refined once; the node's radius is
+  // then the distance to the nearest sample. Valid: true / false.
   bool medial_nodes = true;
 };
 
