@@ -35,6 +35,13 @@ CellMoments MomentsOfSamples(const WorkingPoints& points, const std::vector<std:
 // from the surface while inside it (EmbeddingOptions::medial_nodes).
 class MedialPlacer {
  public:
+  // A new position must be this many times deeper (farther from the nearest
+  // sample) than the centroid. 2 separates the two cases that matter: the
+  // centroid of a one-sided (half-ring) cross-section lies near the scanned
+  // surface, and the axis is about 2.8 times deeper; a full ring's centroid is
+  // already about as deep as its axis.
+  static constexpr double kDeeper = 2.0;
+
   // `centres`: the nodes' centroids, inside the shape: the median winding
   // number there says how closed the scan is.
   MedialPlacer(const WorkingPoints& points, const NeighborGraph& graph, const ReebGraph& reeb,
@@ -63,8 +70,10 @@ class MedialPlacer {
         hi[a] = std::max(hi[a], points_.position[s][a]);
       }
     }
-    Vec3& best = *position;
-    double best_d = std::sqrt(tree_.NearestOne(best, kNone).first);
+    const Vec3 start = *position;
+    const double start_d = std::sqrt(tree_.NearestOne(start, kNone).first);
+    Vec3 best = start;
+    double best_d = start_d;
     constexpr int kSteps = 5;
     Vec3 step;
     for (int a = 0; a < 3; ++a) step[a] = (hi[a] - lo[a]) / kSteps;
@@ -88,7 +97,13 @@ class MedialPlacer {
       centre = best;
       step = geometry::Scale(step, 1.0 / kSteps);
     }
-    *radius = best_d;
+    // Only a clearly deeper point is taken: a tube's cross-section already has
+    // its centroid on the axis, and small moves there would only make the
+    // chain zigzag where pieces meet a junction.
+    if (best_d >= kDeeper * start_d) {
+      *position = best;
+      *radius = best_d;
+    }
   }
 
  private:
