@@ -6,6 +6,7 @@ find_package(OpenSSL REQUIRED)
 add_library(ogskel_server_lib STATIC
   src/auth.cpp
   src/worker_pool.cpp
+  src/job_limits.cpp
   src/job.cpp
   src/logging.cpp
   src/metrics.cpp

@@ -1,8 +1,10 @@
 // ogskel-server: the ogskel gRPC service. Parses flags (each also settable as
 // an OGSKEL_<FLAG> environment variable; the command line wins), starts the
 // server and drains it on SIGTERM/SIGINT.
-#include <csignal>
 #include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -21,28 +23,41 @@
 #include "absl/strings/str_replace.h"
 #include "ogskel/server/server.h"
 
-ABSL_FLAG(std::string, address, "0.0.0.0:50051", "host:port to listen on (port 0: any free port)");
-ABSL_FLAG(int32_t, workers, 0, "worker threads computing skeletons; 0 = hardware cores");
-ABSL_FLAG(int32_t, queue_depth, 16,
+// Each flag's default is the ServerOptions (or LogOptions) default, written
+// once in ogskel/server/options.h.
+namespace {
+using ogskel::server::LogOptions;
+using ogskel::server::ServerOptions;
+double Seconds(std::chrono::milliseconds d) { return static_cast<double>(d.count()) / 1000.0; }
+}  // namespace
+
+ABSL_FLAG(std::string, address, ServerOptions{}.address,
+          "host:port to listen on (port 0: any free port)");
+ABSL_FLAG(int32_t, workers, ServerOptions{}.workers,
+          "worker threads computing skeletons; 0 = hardware cores");
+ABSL_FLAG(int32_t, queue_depth, ServerOptions{}.queue_depth,
           "jobs that may wait for a worker; more get RESOURCE_EXHAUSTED at once");
-ABSL_FLAG(uint64_t, max_points, 20'000'000, "most points one job may upload");
-ABSL_FLAG(uint64_t, max_message_bytes, 4u << 20, "largest request message accepted, in bytes");
-ABSL_FLAG(uint64_t, memory_budget_bytes, 1ull << 30,
+ABSL_FLAG(uint64_t, max_points, ServerOptions{}.max_points, "most points one job may upload");
+ABSL_FLAG(uint64_t, max_message_bytes, ServerOptions{}.max_message_bytes,
+          "largest request message accepted, in bytes");
+ABSL_FLAG(uint64_t, memory_budget_bytes, ServerOptions{}.memory_budget_bytes,
           "bytes of buffered points (12 per point) all jobs together may hold");
-ABSL_FLAG(double, drain_seconds, 30,
+ABSL_FLAG(double, drain_seconds, Seconds(ServerOptions{}.drain),
           "on SIGTERM/SIGINT: time running and queued jobs get to finish before they are "
           "cancelled");
-ABSL_FLAG(std::string, metrics_address, "",
+ABSL_FLAG(std::string, metrics_address, ServerOptions{}.metrics_address,
           "host:port of the Prometheus /metrics endpoint (e.g. 0.0.0.0:9090); empty = off");
-ABSL_FLAG(std::string, tls_cert, "", "PEM certificate chain of the server; with --tls-key enables TLS");
-ABSL_FLAG(std::string, tls_key, "", "PEM private key of the server, unencrypted (with --tls-cert)");
-ABSL_FLAG(std::string, tls_client_ca, "",
+ABSL_FLAG(std::string, tls_cert, ServerOptions{}.tls_cert_file,
+          "PEM certificate chain of the server; with --tls-key enables TLS");
+ABSL_FLAG(std::string, tls_key, ServerOptions{}.tls_key_file,
+          "PEM private key of the server, unencrypted (with --tls-cert)");
+ABSL_FLAG(std::string, tls_client_ca, ServerOptions{}.tls_client_ca_file,
           "PEM CA bundle; when set, clients must present a certificate it signed (mutual TLS)");
-ABSL_FLAG(std::string, auth_token_file, "",
+ABSL_FLAG(std::string, auth_token_file, ServerOptions{}.auth_token_file,
           "file holding the bearer token clients must send (authorization: Bearer ...); "
           "empty = no token; health checks stay open");
-ABSL_FLAG(std::string, log_level, "info", "trace, debug, info, warn, error or off");
-ABSL_FLAG(std::string, log_format, "text", "text or json (one object per line)");
+ABSL_FLAG(std::string, log_level, LogOptions{}.level, "trace, debug, info, warn, error or off");
+ABSL_FLAG(std::string, log_format, LogOptions{}.format, "text or json (one object per line)");
 
 namespace {
 
@@ -69,6 +84,18 @@ bool ApplyEnvironment() {
     }
   }
   return ok;
+}
+
+// MillisecondsFlag converts a flag of seconds; false (with a message) for a
+// negative, NaN or absurdly large value. The range of each duration is
+// checked by ValidateServerOptions.
+bool MillisecondsFlag(const char* flag, double seconds, std::chrono::milliseconds* out) {
+  if (!(seconds >= 0 && seconds <= 1e9)) {
+    std::fprintf(stderr, "ogskel-server: %s=%g must be a number of seconds >= 0\n", flag, seconds);
+    return false;
+  }
+  *out = std::chrono::milliseconds(static_cast<std::int64_t>(std::llround(seconds * 1000)));
+  return true;
 }
 
 // DashesToUnderscores rewrites --queue-depth=3 as --queue_depth=3 (Abseil
@@ -111,25 +138,24 @@ int main(int argc, char** argv) {
   for (std::string& a : args) arg_ptrs.push_back(a.data());
   absl::ParseCommandLine(static_cast<int>(arg_ptrs.size()), arg_ptrs.data());
 
-  if (absl::Status s = ogskel::server::ConfigureLogging(absl::GetFlag(FLAGS_log_level),
-                                                        absl::GetFlag(FLAGS_log_format));
-      !s.ok()) {
+  LogOptions log;
+  log.level = absl::GetFlag(FLAGS_log_level);
+  log.format = absl::GetFlag(FLAGS_log_format);
+  if (absl::Status s = ogskel::server::ConfigureLogging(log); !s.ok()) {
     std::fprintf(stderr, "ogskel-server: %s\n", std::string(s.message()).c_str());
     return 2;
   }
-  const double drain_seconds = absl::GetFlag(FLAGS_drain_seconds);
-  if (!(drain_seconds >= 0 && drain_seconds <= 86400)) {
-    std::fprintf(stderr, "ogskel-server: --drain-seconds must be 0 .. 86400\n");
-    return 2;
-  }
 
-  ogskel::server::ServerOptions options;
+  ServerOptions options;
   options.address = absl::GetFlag(FLAGS_address);
   options.workers = absl::GetFlag(FLAGS_workers);
   options.queue_depth = absl::GetFlag(FLAGS_queue_depth);
   options.max_points = absl::GetFlag(FLAGS_max_points);
   options.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
   options.memory_budget_bytes = absl::GetFlag(FLAGS_memory_budget_bytes);
+  if (!MillisecondsFlag("--drain-seconds", absl::GetFlag(FLAGS_drain_seconds), &options.drain)) {
+    return 2;
+  }
   options.metrics_address = absl::GetFlag(FLAGS_metrics_address);
   options.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
   options.tls_key_file = absl::GetFlag(FLAGS_tls_key);
@@ -152,6 +178,6 @@ int main(int argc, char** argv) {
   }
   int sig = 0;
   sigwait(&signals, &sig);
-  (*server)->Shutdown(std::chrono::milliseconds(static_cast<std::int64_t>(drain_seconds * 1000)));
+  (*server)->Shutdown();
   return 0;
 }

@@ -14,17 +14,12 @@
 #include "ogskel/core/run_control.h"
 #include "ogskel/core/skeleton.h"
 #include "ogskel/core/skeletonize.h"
-#include "ogskel/server/server.h"
+#include "job_limits.h"
+#include "ogskel/server/options.h"
 #include "ogskel/v1/skeletonizer.pb.h"
 #include "worker_pool.h"
 
 namespace ogskel::server {
-
-// JobLimits are the per-job limits and the shared memory budget.
-struct JobLimits {
-  std::uint64_t max_points = 0;
-  MemoryBudget* budget = nullptr;
-};
 
 // kDeadlineSlack: a call cancelled less than this before its deadline is
 // taken to have been cancelled by it. gRPC does not say why a call was

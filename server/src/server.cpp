@@ -14,6 +14,7 @@
 #include "grpcpp/health_check_service_interface.h"
 #include "logging.h"
 #include "metrics.h"
+#include "job_limits.h"
 #include "service.h"
 #include "worker_pool.h"
 
@@ -27,6 +28,10 @@ const char* Version() { return OGSKEL_VERSION; }
 
 absl::Status ConfigureLogging(const std::string& level, const std::string& format) {
   return ConfigureLogger(level, format);
+}
+
+absl::Status ConfigureLogging(const LogOptions& options) {
+  return ConfigureLogger(options.level, options.format);
 }
 
 absl::Status ValidateServerOptions(const ServerOptions& o) {
@@ -46,6 +51,9 @@ absl::Status ValidateServerOptions(const ServerOptions& o) {
   if (o.max_message_bytes < 1024 || o.max_message_bytes > static_cast<std::uint64_t>(INT_MAX)) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "--max-message-bytes=%d must be 1024 .. %d", o.max_message_bytes, INT_MAX));
+  }
+  if (o.drain.count() < 0 || o.drain > std::chrono::hours(24)) {
+    return absl::InvalidArgumentError("--drain-seconds must be 0 .. 86400");
   }
   if (o.memory_budget_bytes < 12) {
     return absl::InvalidArgumentError(absl::StrFormat(
@@ -151,6 +159,7 @@ class Server::Impl {
   }
 
   int port() const { return port_; }
+  std::chrono::milliseconds drain() const { return options_.drain; }
   int workers() const { return pool_.workers(); }
   int metrics_port() const { return metrics_.port(); }
 
@@ -218,5 +227,6 @@ int Server::port() const { return impl_->port(); }
 int Server::workers() const { return impl_->workers(); }
 int Server::metrics_port() const { return impl_->metrics_port(); }
 void Server::Shutdown(std::chrono::milliseconds drain) { impl_->Shutdown(drain); }
+void Server::Shutdown() { impl_->Shutdown(impl_->drain()); }
 
 }  // namespace ogskel::server

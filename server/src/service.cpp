@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "logging.h"
+#include "ogskel/server/server.h"
 #include "ogskel/v1/convert.h"
 #include "ogskel/v1/status_mapping.h"
 

@@ -15,7 +15,8 @@
 #include "grpcpp/grpcpp.h"
 #include "job.h"
 #include "metrics.h"
-#include "ogskel/server/server.h"
+#include "job_limits.h"
+#include "ogskel/server/options.h"
 #include "ogskel/v1/skeletonizer.grpc.pb.h"
 #include "worker_pool.h"
 

@@ -2,7 +2,6 @@
 // Knows nothing of gRPC or skeletons: it runs PoolTasks.
 #pragma once
 
-#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
@@ -89,42 +88,6 @@ class WorkerPool {
   mutable double contention_ ABSL_GUARDED_BY(mu_) = 1;
   bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   std::vector<std::thread> threads_;
-};
-
-// MemoryBudget counts bytes held by all jobs against a fixed limit.
-// Thread-safe (lock-free).
-class MemoryBudget {
- public:
-  explicit MemoryBudget(std::uint64_t limit) : limit_(limit) {}
-  // TryReserve adds `bytes` when they fit; false (and nothing reserved) if not.
-  bool TryReserve(std::uint64_t bytes);
-  void Release(std::uint64_t bytes);
-  std::uint64_t used() const { return used_.load(std::memory_order_relaxed); }
-  std::uint64_t limit() const { return limit_; }
-
- private:
-  const std::uint64_t limit_;
-  std::atomic<std::uint64_t> used_{0};
-};
-
-// Reservation is the part of a MemoryBudget one job holds; released on
-// destruction or Reset().
-class Reservation {
- public:
-  explicit Reservation(MemoryBudget* budget) : budget_(budget) {}
-  ~Reservation() { Reset(); }
-  Reservation(const Reservation&) = delete;
-  Reservation& operator=(const Reservation&) = delete;
-
-  // Grow makes the reservation at least `total` bytes; false if the budget
-  // cannot give the difference (the reservation is then unchanged).
-  bool Grow(std::uint64_t total);
-  void Reset();
-  std::uint64_t bytes() const { return bytes_; }
-
- private:
-  MemoryBudget* budget_;
-  std::uint64_t bytes_ = 0;
 };
 
 }  // namespace ogskel::server

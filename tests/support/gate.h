@@ -8,7 +8,7 @@
 
 #include "gtest/gtest.h"
 #include "ogskel/core/skeletonize.h"
-#include "ogskel/server/server.h"
+#include "ogskel/server/options.h"
 
 namespace ogskel::testing_support {
 
