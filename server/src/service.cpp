@@ -29,6 +29,17 @@ using v1::SkeletonizeRequest;
 // job's RunControl, never straight to Finish().
 class CallCore {
  public:
+  // Upload is where the call stands (mu_). Messages are applied only in
+  // kApplying, by the one read reaction running, so the job's buffer may be
+  // released in any other state but kApplying and kSubmitted.
+  enum class Upload {
+    kReceiving,  // a read is pending
+    kApplying,   // a read reaction applies a message
+    kEnded,      // the stream ended (or broke); being checked before Submit
+    kSubmitted,  // the job is in the pool: its DoneFn finishes the call
+    kFinished,   // decided: BeginFinish has run (or is about to)
+  };
+
   CallCore(SkeletonizerService* service, grpc::CallbackServerContext* ctx)
       : service_(service),
         ctx_(ctx),
@@ -38,6 +49,18 @@ class CallCore {
 
   SkeletonizerService* service() const { return service_; }
   Job& job() { return *job_; }
+
+  // BeginApply is called by a read reaction that got a message: false when
+  // the call was finished meanwhile (the message is then dropped).
+  bool BeginApply() { return Transition(Upload::kReceiving, Upload::kApplying); }
+  // EndApply: true when the next read may start; false when the call was
+  // finished while the message was applied. ApplyFailed: the message was
+  // refused, the caller ends the upload.
+  bool EndApply() { return Transition(Upload::kApplying, Upload::kReceiving); }
+  void ApplyFailed() { Transition(Upload::kApplying, Upload::kEnded); }
+  // StreamEnded is called by the read reaction that got no message: false
+  // when the call was finished meanwhile.
+  bool StreamEnded() { return Transition(Upload::kReceiving, Upload::kEnded); }
 
   // OnMessage applies one request; the first JobOptions also check that the
   // queue has room, so a busy server refuses before the upload.
@@ -53,10 +76,10 @@ class CallCore {
     return s;
   }
 
-  // EndOfStream is called when a read fails: the upload is complete, unless
-  // the call was cancelled. A read cut short by the deadline can arrive
-  // before IsCancelled() turns true: an incomplete upload past the deadline
-  // is the deadline's doing, not a malformed stream.
+  // EndOfStream checks the upload once the stream has ended: complete,
+  // unless the call was cancelled. A read cut short by the deadline can
+  // arrive before IsCancelled() turns true: an incomplete upload past the
+  // deadline is the deadline's doing, not a malformed stream.
   absl::Status EndOfStream() {
     if (ctx_->IsCancelled()) return CancelStatus();
     absl::Status s = job_->EndUpload();
@@ -64,30 +87,29 @@ class CallCore {
     return s;
   }
 
-  // Submit hands the job to the pool; returns the queue position.
+  // Submit hands the job to the pool; returns the queue position. Not OK
+  // when the pool refuses it or the call was finished meanwhile; the caller
+  // then finishes the call (FailUpload).
   absl::StatusOr<std::uint32_t> Submit(Job::DoneFn done, Job::ProgressFn progress) {
     job_->Prepare(std::move(done), std::move(progress), ctx_->deadline());
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      if (cancelled_) return CancelStatus();
-      submitted_ = true;
-    }
+    if (!Transition(Upload::kEnded, Upload::kSubmitted)) return CancelStatus();
     absl::StatusOr<std::uint32_t> position = service_->pool()->Submit(job_);
     if (!position.ok()) {
-      std::lock_guard<std::mutex> lock(mu_);
-      submitted_ = false;
+      // Never queued: the caller finishes the call, not the job.
+      Transition(Upload::kSubmitted, Upload::kEnded);
       queue_full_ = position.status().code() == absl::StatusCode::kResourceExhausted;
     }
     return position;
   }
 
   // Cancel reacts to OnCancel. True: nothing was submitted, the caller
-  // finishes the call now. False: the job will finish it.
+  // finishes the call now. False: the job will finish it, or the call is
+  // finished already.
   bool Cancel() {
     {
       std::lock_guard<std::mutex> lock(mu_);
-      cancelled_ = true;
-      if (!submitted_) return true;
+      if (upload_ == Upload::kFinished) return false;
+      if (upload_ != Upload::kSubmitted) return true;
     }
     if (service_->pool()->Remove(job_.get())) {
       job_->Drop(CancelStatus());
@@ -113,9 +135,9 @@ class CallCore {
     bool submitted;
     {
       std::lock_guard<std::mutex> lock(mu_);
-      if (finished_) return false;
-      finished_ = true;
-      submitted = submitted_;
+      if (upload_ == Upload::kFinished) return false;
+      submitted = upload_ == Upload::kSubmitted;
+      upload_ = Upload::kFinished;
     }
     if (queue_full_ && status.code() == absl::StatusCode::kResourceExhausted) {
       // Adaptive (see WorkerPool::RetryHint): a fixed hint is too long for
@@ -136,6 +158,15 @@ class CallCore {
   }
 
  private:
+  // Transition moves the upload from `from` to `to`; false (and no change)
+  // when it is elsewhere.
+  bool Transition(Upload from, Upload to) {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (upload_ != from) return false;
+    upload_ = to;
+    return true;
+  }
+
   void Log(const absl::Status& status) {
     LogLevel level = LogLevel::kInfo;
     switch (status.code()) {
@@ -180,9 +211,7 @@ class CallCore {
   bool queue_full_ = false;             // likewise
 
   std::mutex mu_;
-  bool cancelled_ ABSL_GUARDED_BY(mu_) = false;
-  bool submitted_ ABSL_GUARDED_BY(mu_) = false;
-  bool finished_ ABSL_GUARDED_BY(mu_) = false;
+  Upload upload_ ABSL_GUARDED_BY(mu_) = Upload::kReceiving;
 };
 
 void FillResponse(const Skeleton& skeleton, const Job& job, v1::SkeletonizeResponse* response) {
@@ -192,30 +221,30 @@ void FillResponse(const Skeleton& skeleton, const Job& job, v1::SkeletonizeRespo
   response->mutable_stats()->set_seconds_queued(job.seconds_queued());
 }
 
-// SkeletonizeReactor serves Skeletonize: read the upload, run, answer.
-class SkeletonizeReactor final : public grpc::ServerReadReactor<SkeletonizeRequest> {
+// UploadReactor is the part both Skeletonize reactors share: the read loop
+// of the upload, its end, cancellation and the one finish. `Base` is gRPC's
+// ServerReadReactor or ServerBidiReactor; the derived reactor submits the
+// job in UploadComplete() and finishes the call once it is done.
+template <typename Base>
+class UploadReactor : public Base {
  public:
-  SkeletonizeReactor(SkeletonizerService* service, grpc::CallbackServerContext* ctx,
-                     v1::SkeletonizeResponse* response)
-      : core_(service, ctx), response_(response) {
-    service->CallStarted();
-    StartRead(&request_);
-  }
-
   void OnReadDone(bool ok) override {
     if (!ok) {
+      if (!core_.StreamEnded()) return;  // finished meanwhile
       if (absl::Status s = core_.EndOfStream(); !s.ok()) return FailUpload(s);
-      absl::StatusOr<std::uint32_t> position =
-          core_.Submit([this](absl::StatusOr<Skeleton> r) { OnJobDone(std::move(r)); }, nullptr);
-      if (!position.ok()) FailUpload(position.status());
-      return;  // the job finishes the call
+      UploadComplete();
+      return;
     }
-    if (absl::Status s = core_.OnMessage(request_); !s.ok()) return FailUpload(s);
-    StartRead(&request_);
+    if (!core_.BeginApply()) return;
+    if (absl::Status s = core_.OnMessage(request_); !s.ok()) {
+      core_.ApplyFailed();
+      return FailUpload(s);
+    }
+    if (core_.EndApply()) this->StartRead(&request_);
   }
 
   void OnCancel() override {
-    if (core_.Cancel()) FinishOnce(core_.CancelStatus());
+    if (core_.Cancel()) FinishOnce(core_.CancelStatus());  // not submitted: nothing written
   }
 
   void OnDone() override {
@@ -224,7 +253,52 @@ class SkeletonizeReactor final : public grpc::ServerReadReactor<SkeletonizeReque
     service->CallDone();
   }
 
+ protected:
+  UploadReactor(SkeletonizerService* service, grpc::CallbackServerContext* ctx)
+      : core_(service, ctx) {
+    service->CallStarted();
+    this->StartRead(&request_);
+  }
+
+  // UploadComplete is called once the whole upload is read and valid: the
+  // derived reactor submits the job (FailUpload if that fails).
+  virtual void UploadComplete() = 0;
+
+  // FinishOnce finishes the call unless that happened already; the caller's
+  // last act (the reactor may be gone once it returns).
+  void FinishOnce(const absl::Status& status) {
+    if (core_.BeginFinish(status)) this->Finish(v1::ToGrpcStatus(status));
+  }
+
+  // FailUpload ends a call whose job was never submitted, from a reaction in
+  // which no message is being applied: the budget is freed before the client
+  // sees the error, not only when the reactor is deleted.
+  void FailUpload(const absl::Status& status) {
+    core_.job().ReleasePoints();
+    FinishOnce(status);
+  }
+
+  CallCore core_;
+
  private:
+  SkeletonizeRequest request_;
+};
+
+// SkeletonizeReactor serves Skeletonize: read the upload, run, answer.
+class SkeletonizeReactor final : public UploadReactor<grpc::ServerReadReactor<SkeletonizeRequest>> {
+ public:
+  SkeletonizeReactor(SkeletonizerService* service, grpc::CallbackServerContext* ctx,
+                     v1::SkeletonizeResponse* response)
+      : UploadReactor(service, ctx), response_(response) {}
+
+ private:
+  void UploadComplete() override {
+    absl::StatusOr<std::uint32_t> position =
+        core_.Submit([this](absl::StatusOr<Skeleton> r) { OnJobDone(std::move(r)); }, nullptr);
+    if (!position.ok()) FailUpload(position.status());
+    // Otherwise the job finishes the call.
+  }
+
   // On a worker thread (or where the job was dropped).
   void OnJobDone(absl::StatusOr<Skeleton> result) {
     if (result.ok()) {
@@ -234,100 +308,80 @@ class SkeletonizeReactor final : public grpc::ServerReadReactor<SkeletonizeReque
     FinishOnce(result.status());
   }
 
-  void FinishOnce(const absl::Status& status) {
-    if (core_.BeginFinish(status)) Finish(v1::ToGrpcStatus(status));
-  }
-
-  // FailUpload ends a call whose job was never submitted, from a read
-  // reaction (so no Add() runs concurrently): the budget is freed before the
-  // client sees the error, not only when the reactor is deleted.
-  void FailUpload(const absl::Status& status) {
-    core_.job().ReleasePoints();
-    FinishOnce(status);
-  }
-
-  CallCore core_;
   v1::SkeletonizeResponse* const response_;
-  SkeletonizeRequest request_;
 };
 
 // StreamReactor serves SkeletonizeStream: as Skeletonize, with accepted and
 // progress events. One write is in flight at a time; progress is coalesced
 // (only the latest pending one is sent).
-class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, SkeletonizeEvent> {
+class StreamReactor final
+    : public UploadReactor<grpc::ServerBidiReactor<SkeletonizeRequest, SkeletonizeEvent>> {
  public:
   StreamReactor(SkeletonizerService* service, grpc::CallbackServerContext* ctx)
-      : core_(service, ctx) {
-    service->CallStarted();
-    StartRead(&request_);
-  }
-
-  void OnReadDone(bool ok) override {
-    if (!ok) {
-      if (absl::Status s = core_.EndOfStream(); !s.ok()) return FailUpload(s);
-      absl::Status error;
-      {
-        // Held across Submit so that `accepted` is queued before any event of
-        // the job (whose callbacks take mu_).
-        std::lock_guard<std::mutex> lock(mu_);
-        absl::StatusOr<std::uint32_t> position = core_.Submit(
-            [this](absl::StatusOr<Skeleton> r) { OnJobDone(std::move(r)); },
-            [this](Phase phase, double fraction) { OnProgress(phase, fraction); });
-        if (position.ok()) {
-          SkeletonizeEvent event;
-          event.mutable_accepted()->set_queue_position(*position);
-          event.mutable_accepted()->set_job_id(core_.job().id());
-          accepted_ = std::move(event);
-        } else {
-          error = position.status();
-        }
-      }
-      if (!error.ok()) return FailUpload(error);  // nothing was written yet
-      Pump();
-      return;
-    }
-    if (absl::Status s = core_.OnMessage(request_); !s.ok()) return FailUpload(s);
-    StartRead(&request_);
-  }
+      : UploadReactor(service, ctx) {}
 
   void OnWriteDone(bool ok) override {
+    absl::Status finish_with;
+    Step step;
     {
       std::lock_guard<std::mutex> lock(mu_);
       write_in_flight_ = false;
-      if (!ok) write_failed_ = true;
-    }
-    Pump();
-  }
-
-  void OnCancel() override {
-    if (core_.Cancel()) FinishOnce(core_.CancelStatus());  // not submitted: no writes
-  }
-
-  void OnDone() override {
-    {
-      // The worker's OnJobDone may still be returning from the step that
-      // let the call finish (OnDone can run on another thread before
-      // StartWrite or Finish has returned there): it deletes the reactor.
-      std::lock_guard<std::mutex> lock(mu_);
-      if (in_job_done_) {
-        delete_pending_ = true;
-        return;
+      if (ok) {
+        step = NextStepLocked(&finish_with);
+      } else if (state_ == State::kRunning) {
+        // The client is gone (OnCancel cancels the job): nothing more is
+        // written, and the call finishes once the job has.
+        state_ = State::kBroken;
+        step = Step::kNone;
+      } else {
+        state_ = State::kFinished;  // the job is done: finish now
+        step = Step::kFinish;
+        finish_with = BrokenStatus();
       }
     }
-    Delete();
+    TakeStep(step, finish_with);
   }
 
  private:
-  void Delete() {
-    SkeletonizerService* service = core_.service();
-    delete this;
-    service->CallDone();
+  // State is where the stream of events stands (mu_).
+  enum class State {
+    kUploading,  // nothing to write yet
+    kRunning,    // the job is queued or running: accepted and progress go out
+    kBroken,     // a write failed while the job ran: finish when it is done
+    kJobDone,    // the result or error is known: write what is left, then finish
+    kFinished,   // Finish() is called (or about to be)
+  };
+  // Step is what to do next, outside mu_.
+  enum class Step { kNone, kWrite, kFinish };
+
+  void UploadComplete() override {
+    absl::Status error;
+    {
+      // Held across Submit so that `accepted` is queued before any event of
+      // the job (whose callbacks take mu_).
+      std::lock_guard<std::mutex> lock(mu_);
+      absl::StatusOr<std::uint32_t> position = core_.Submit(
+          [this](absl::StatusOr<Skeleton> r) { OnJobDone(std::move(r)); },
+          [this](Phase phase, double fraction) { OnProgress(phase, fraction); });
+      if (position.ok()) {
+        SkeletonizeEvent event;
+        event.mutable_accepted()->set_queue_position(*position);
+        event.mutable_accepted()->set_job_id(core_.job().id());
+        accepted_ = std::move(event);
+        state_ = State::kRunning;
+      } else {
+        error = position.status();
+      }
+    }
+    if (!error.ok()) return FailUpload(error);  // nothing was written yet
+    Pump();
   }
 
+  // On the worker thread.
   void OnProgress(Phase phase, double fraction) {
     {
       std::lock_guard<std::mutex> lock(mu_);
-      if (write_failed_) return;
+      if (state_ != State::kRunning) return;
       if (phase == last_phase_ && fraction < 1.0 && fraction < last_fraction_ + 0.01) return;
       last_phase_ = phase;
       last_fraction_ = fraction;
@@ -339,6 +393,9 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
     Pump();
   }
 
+  // On a worker thread (or where the job was dropped). The step is decided
+  // under mu_ and taken last: once it is, a write completing on a gRPC
+  // thread may finish the call, and OnDone delete the reactor.
   void OnJobDone(absl::StatusOr<Skeleton> result) {
     std::optional<SkeletonizeEvent> event;
     if (result.ok()) {
@@ -350,31 +407,22 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
     Step step;
     {
       std::lock_guard<std::mutex> lock(mu_);
-      in_job_done_ = true;
-      job_done_ = true;
       progress_.reset();
       if (event) {
         result_ = std::move(event);
       } else {
         final_status_ = result.status();
       }
-      // Decided under the same lock: once job_done_ is set, a write that
-      // completes on a gRPC thread may finish the call; in_job_done_ keeps
-      // OnDone from deleting the reactor under this (worker) thread.
-      step = NextStepLocked(&finish_with);
+      state_ = state_ == State::kBroken ? State::kFinished : State::kJobDone;
+      if (state_ == State::kFinished) {
+        step = Step::kFinish;
+        finish_with = BrokenStatus();
+      } else {
+        step = NextStepLocked(&finish_with);
+      }
     }
     TakeStep(step, finish_with);
-    bool delete_now;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      in_job_done_ = false;
-      delete_now = delete_pending_;
-    }
-    if (delete_now) Delete();
   }
-
-  // Step is what Pump does next, outside mu_.
-  enum class Step { kNone, kWrite, kFinish };
 
   // Pump starts the next write, or finishes the call when all is written.
   void Pump() {
@@ -388,33 +436,42 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
   }
 
   Step NextStepLocked(absl::Status* finish_with) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
-    if (write_in_flight_ || finishing_) return Step::kNone;
+    if (write_in_flight_) return Step::kNone;
     std::optional<SkeletonizeEvent>* next = nullptr;
-    if (write_failed_) {
-      if (!job_done_) return Step::kNone;  // wait for the job (OnCancel cancelled it)
-      *finish_with = final_status_.ok() ? absl::CancelledError("the stream broke") : final_status_;
-    } else if (accepted_) {
-      next = &accepted_;
-    } else if (progress_) {
-      next = &progress_;
-    } else if (result_) {
-      next = &result_;
-    } else if (job_done_) {
-      *finish_with = final_status_;  // OK once the result is written
-    } else {
-      return Step::kNone;
+    switch (state_) {
+      case State::kUploading:
+      case State::kBroken:
+      case State::kFinished:
+        return Step::kNone;
+      case State::kRunning:
+      case State::kJobDone:
+        if (accepted_) {
+          next = &accepted_;
+        } else if (progress_) {
+          next = &progress_;
+        } else if (result_) {
+          next = &result_;
+        }
+        break;
     }
-    if (next == nullptr) {
-      finishing_ = true;
-      return Step::kFinish;
+    if (next != nullptr) {
+      write_ = std::move(**next);
+      next->reset();
+      write_in_flight_ = true;
+      return Step::kWrite;
     }
-    write_ = std::move(**next);
-    next->reset();
-    write_in_flight_ = true;
-    return Step::kWrite;
+    if (state_ != State::kJobDone) return Step::kNone;
+    state_ = State::kFinished;
+    *finish_with = final_status_;  // OK once the result is written
+    return Step::kFinish;
   }
 
-  // Outside mu_: a reaction may run inline, and Finish() must be our last act.
+  absl::Status BrokenStatus() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_) {
+    return final_status_.ok() ? absl::CancelledError("the stream broke") : final_status_;
+  }
+
+  // Outside mu_, and the caller's last act: a reaction may run inline, and
+  // Finish() may let OnDone delete the reactor.
   void TakeStep(Step step, const absl::Status& finish_with) {
     if (step == Step::kWrite) {
       StartWrite(&write_);
@@ -423,30 +480,13 @@ class StreamReactor final : public grpc::ServerBidiReactor<SkeletonizeRequest, S
     }
   }
 
-  void FinishOnce(const absl::Status& status) {
-    if (core_.BeginFinish(status)) Finish(v1::ToGrpcStatus(status));
-  }
-
-  // FailUpload ends a call whose job was never submitted, from a read
-  // reaction (so no Add() runs concurrently): the budget is freed before the
-  // client sees the error, not only when the reactor is deleted.
-  void FailUpload(const absl::Status& status) {
-    core_.job().ReleasePoints();
-    FinishOnce(status);
-  }
-
-  CallCore core_;
-  SkeletonizeRequest request_;
   SkeletonizeEvent write_;  // the write in flight; only touched when none is
 
   std::mutex mu_;
+  State state_ ABSL_GUARDED_BY(mu_) = State::kUploading;
   bool write_in_flight_ ABSL_GUARDED_BY(mu_) = false;
-  bool in_job_done_ ABSL_GUARDED_BY(mu_) = false;     // OnJobDone is running
-  bool delete_pending_ ABSL_GUARDED_BY(mu_) = false;  // OnDone came meanwhile
-  bool write_failed_ ABSL_GUARDED_BY(mu_) = false;
-  bool job_done_ ABSL_GUARDED_BY(mu_) = false;
-  bool finishing_ ABSL_GUARDED_BY(mu_) = false;
-  absl::Status final_status_ ABSL_GUARDED_BY(mu_);
+  absl::Status final_status_ ABSL_GUARDED_BY(mu_);  // the job's error, if any
+  // Pending events: written in this order, one at a time.
   std::optional<SkeletonizeEvent> accepted_ ABSL_GUARDED_BY(mu_);
   std::optional<SkeletonizeEvent> progress_ ABSL_GUARDED_BY(mu_);
   std::optional<SkeletonizeEvent> result_ ABSL_GUARDED_BY(mu_);
