@@ -1,6 +1,10 @@
 # ogskel_client (ogskel::client): the C++ client of the gRPC service. Its
 # header has no gRPC types; proto <-> core conversion is ogskel_proto_convert.
-add_library(ogskel_client STATIC src/client.cpp)
+add_library(ogskel_client STATIC
+  src/client.cpp
+  src/call.cpp
+  src/cancel_token.cpp
+  src/credentials.cpp)
 add_library(ogskel::client ALIAS ogskel_client)
 target_include_directories(ogskel_client PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
