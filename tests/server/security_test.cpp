@@ -24,6 +24,7 @@
 #include "ogskel/v1/skeletonizer.grpc.pb.h"
 #include "support/gate.h"
 #include "support/scan.h"
+#include "support/stderr_capture.h"
 #include "support/test_certs.h"
 
 namespace ogskel::server {
@@ -33,6 +34,7 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using testing_support::Gate;
+using testing_support::StderrCapture;
 using testing_support::TestCerts;
 
 constexpr char kToken[] = "s3cret-T0ken_for.tests~42";
@@ -382,34 +384,6 @@ TEST_F(SecureServerTest, BadFilesAreClearErrorsNamingFlagAndFile) {
 }
 
 // ---- Secrets stay out of the log ---------------------------------------------
-
-// StderrCapture sends fd 2 (where the server's log goes) to a file until
-// Stop().
-class StderrCapture {
- public:
-  explicit StderrCapture(const fs::path& file) : path_(file) {
-    std::fflush(stderr);
-    saved_ = ::dup(2);
-    std::FILE* f = std::fopen(path_.c_str(), "wb");
-    ::dup2(::fileno(f), 2);
-    std::fclose(f);
-  }
-  ~StderrCapture() { Stop(); }
-  std::string Stop() {
-    if (saved_ >= 0) {
-      std::fflush(stderr);
-      ::dup2(saved_, 2);
-      ::close(saved_);
-      saved_ = -1;
-    }
-    std::ifstream in(path_, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  }
-
- private:
-  fs::path path_;
-  int saved_ = -1;
-};
 
 TEST_F(SecureServerTest, TokenAndKeyNeverReachTheLog) {
   ServerOptions options = TlsOptions(true);

@@ -24,30 +24,10 @@
 
 #include "gtest/gtest.h"
 #include "ogskel/client/client.h"
+#include "support/json_log.h"
 #include "support/slurp.h"
 
 namespace ogskel::testing_support {
-
-// JsonField returns the value of `key` in one JSON log line of the server
-// (`"key":"text"` -> text, `"key":123` -> 123), or "" when absent. Enough for
-// the server's own flat lines, whose keys never appear inside values.
-inline std::string JsonField(const std::string& line, const std::string& key) {
-  const std::string needle = "\"" + key + "\":";
-  const std::size_t at = line.find(needle);
-  if (at == std::string::npos) return "";
-  std::size_t begin = at + needle.size();
-  if (begin < line.size() && line[begin] == '"') {
-    std::string out;
-    for (std::size_t i = begin + 1; i < line.size() && line[i] != '"'; ++i) {
-      if (line[i] == '\\' && i + 1 < line.size()) ++i;
-      out.push_back(line[i]);
-    }
-    return out;
-  }
-  std::size_t end = begin;
-  while (end < line.size() && line[end] != ',' && line[end] != '}') ++end;
-  return line.substr(begin, end - begin);
-}
 
 // ServerProcess runs OGSKEL_BIN_DIR/ogskel-server with `flags` after
 // --address=127.0.0.1:0 --log-format=json --log-level=info (later flags
@@ -158,14 +138,7 @@ class ServerProcess {
 
   // LogLines returns the complete JSON log lines whose event is `event`.
   std::vector<std::string> LogLines(const std::string& event) const {
-    std::vector<std::string> out;
-    std::istringstream in(Log());
-    std::string line;
-    while (std::getline(in, line)) {
-      if (!line.empty() && line.back() == '}' && JsonField(line, "event") == event)
-        out.push_back(line);
-    }
-    return out;
+    return JsonLogLines(Log(), event);
   }
 
  private:
