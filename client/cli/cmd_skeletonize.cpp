@@ -65,6 +65,10 @@ const char kSkeletonizeHelp[] =
     "  --jobs N                 with --server: inputs in flight at once (default 1)\n"
     "  --timeout S              with --server: deadline per input, seconds, retries\n"
     "                           included (default 600)\n"
+    "  --max-attempts N         with --server: attempts per input when the server is busy\n"
+    "                           or unreachable; 0 = until --timeout (default 0)\n"
+    "  --max-backoff S          with --server: longest wait between attempts, seconds,\n"
+    "                           unless the server asks for longer (default 2)\n"
     "  -h, --help               show this help\n"
     "\n"
     "With --server, the connection's security:\n"
@@ -85,7 +89,9 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
                                    {"quiet", 'q', false},
                                    {"server", 0, true},
                                    {"jobs", 0, true},
-                                   {"timeout", 0, true}};
+                                   {"timeout", 0, true},
+                                   {"max-attempts", 0, true},
+                                   {"max-backoff", 0, true}};
   for (OptionSpec& spec : SecuritySpecs()) specs.push_back(std::move(spec));
   if (!ParseCommandLine(kCmd, specs, argv, &args, &code)) return code;
   if (args.Has("help")) {
@@ -172,8 +178,9 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
   if (!jobs.ok()) return UsageError(kCmd, jobs.status());
   auto timeout = args.GetDouble("timeout", 600, 0.001, 1e7);
   if (!timeout.ok()) return UsageError(kCmd, timeout.status());
-  if (!server && (args.Has("jobs") || args.Has("timeout")))
-    return UsageError(kCmd, "--jobs and --timeout need --server");
+  if (!server && (args.Has("jobs") || args.Has("timeout") || args.Has("max-attempts") ||
+                  args.Has("max-backoff")))
+    return UsageError(kCmd, "--jobs, --timeout, --max-attempts and --max-backoff need --server");
   if (!server && HasSecurityOption(args))
     return UsageError(kCmd, "--tls, --tls-* and --auth-token-file need --server");
 
@@ -214,6 +221,13 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
 
   if (server) {
 #ifdef OGSKEL_WITH_SERVICE
+    const RetryPolicy retry_defaults;
+    auto max_attempts = args.GetUint(
+        "max-attempts", static_cast<std::uint64_t>(retry_defaults.max_attempts), 0, 1'000'000);
+    if (!max_attempts.ok()) return UsageError(kCmd, max_attempts.status());
+    auto max_backoff = args.GetDouble(
+        "max-backoff", std::chrono::duration<double>(retry_defaults.max_backoff).count(), 0, 3600);
+    if (!max_backoff.ok()) return UsageError(kCmd, max_backoff.status());
     ClientOptions client_options;
     ApplySecurityOptions(args, &client_options);
     absl::StatusOr<std::unique_ptr<Client>> client = Client::Create(*server, client_options);
@@ -249,6 +263,8 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
       f.cloud = std::make_unique<io::PointCloud>(std::move(*cloud));
       CallOptions call;
       call.timeout = std::chrono::milliseconds(static_cast<long long>(*timeout * 1000));
+      call.retry.max_attempts = static_cast<int>(*max_attempts);
+      call.retry.max_backoff = std::chrono::milliseconds(static_cast<long long>(*max_backoff * 1000));
       call.client_job_id = fs::path(inputs[i]).filename().string();
       if (*jobs == 1 && terminal) {
         f.bar = std::make_unique<ProgressBar>(true, call.client_job_id);

@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <future>
 #include <limits>
 #include <mutex>
@@ -105,11 +106,20 @@ class ClientTest : public ::testing::Test {
   const std::vector<float> small_ = Scan(synthetic::Shape::kTube, 2000, 7);
 };
 
-TEST_F(ClientTest, CreateRejectsBadOptions) {
+TEST_F(ClientTest, CreateAndCallsRejectBadOptions) {
   EXPECT_EQ(Client::Create("").status().code(), absl::StatusCode::kInvalidArgument);
-  ClientOptions o;
-  o.max_attempts = 0;
-  EXPECT_EQ(Client::Create("127.0.0.1:1", o).status().code(), absl::StatusCode::kInvalidArgument);
+  auto client = Client::Create("127.0.0.1:1");
+  ASSERT_TRUE(client.ok());
+  for (auto set : std::vector<std::function<void(RetryPolicy&)>>{
+           [](RetryPolicy& p) { p.max_attempts = -1; }, [](RetryPolicy& p) { p.jitter = 2; },
+           [](RetryPolicy& p) { p.backoff_multiplier = 0.5; },
+           [](RetryPolicy& p) { p.max_backoff = std::chrono::milliseconds(-1); }}) {
+    CallOptions call;
+    set(call.retry);
+    auto r = (*client)->Skeletonize(View(small_), {}, call);
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << r.status();
+    EXPECT_THAT(std::string(r.status().message()), HasSubstr("retry"));
+  }
 }
 
 TEST_F(ClientTest, ResultEqualsInProcess) {
@@ -255,7 +265,7 @@ TEST_F(ClientTest, CancelMidComputeFreesTheWorkerForTheNextJob) {
   // would refuse it otherwise) and runs.
   WaitMemoryFree();
   CallOptions once;
-  once.max_attempts = 1;
+  once.retry.max_attempts = 1;
   auto r = client_->Skeletonize(View(small_), {}, once);
   EXPECT_TRUE(r.ok()) << r.status();
 }
@@ -281,7 +291,7 @@ TEST_F(ClientTest, FullQueueIsResourceExhaustedWithoutRetriesAndSucceedsWithThem
   gate_.WaitStarted(1);
 
   CallOptions once;
-  once.max_attempts = 1;
+  once.retry.max_attempts = 1;
   auto refused = client_->Skeletonize(View(small_), {}, once);
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted) << refused.status();
 
@@ -290,7 +300,7 @@ TEST_F(ClientTest, FullQueueIsResourceExhaustedWithoutRetriesAndSucceedsWithThem
   std::mutex mu;
   std::vector<std::pair<int, std::chrono::milliseconds>> retries;
   CallOptions retry;
-  retry.max_attempts = 5;
+  retry.retry.max_attempts = 5;
   retry.on_retry = [&](const absl::Status& s, int attempt, std::chrono::milliseconds delay) {
     EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
     {
@@ -322,16 +332,13 @@ TEST_F(ClientTest, PushbackFollowsTheServersRecentJobTimes) {
   gate_.block = 1;
   auto held = client_->SkeletonizeAsync(View(small_), {});
   gate_.WaitStarted(1);
-  ClientOptions slow_backoff;
-  slow_backoff.initial_backoff = std::chrono::milliseconds(5000);
-  slow_backoff.max_backoff = std::chrono::milliseconds(5000);
-  slow_backoff.jitter = 0;
-  auto client = Client::Create("127.0.0.1:" + std::to_string(server_->port()), slow_backoff);
-  ASSERT_TRUE(client.ok()) << client.status();
   std::mutex mu;
   std::vector<std::chrono::milliseconds> delays;
   CallOptions retry;
-  retry.max_attempts = 5;
+  retry.retry.max_attempts = 5;
+  retry.retry.initial_backoff = std::chrono::milliseconds(5000);
+  retry.retry.max_backoff = std::chrono::milliseconds(5000);
+  retry.retry.jitter = 0;
   retry.on_retry = [&](const absl::Status& s, int, std::chrono::milliseconds delay) {
     EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
     {
@@ -340,12 +347,44 @@ TEST_F(ClientTest, PushbackFollowsTheServersRecentJobTimes) {
     }
     gate_.Release();
   };
-  auto r = (*client)->Skeletonize(View(small_), {}, retry);
+  auto r = client_->Skeletonize(View(small_), {}, retry);
   EXPECT_TRUE(r.ok()) << r.status();
   std::lock_guard<std::mutex> lock(mu);
   ASSERT_GE(delays.size(), 1u);
   EXPECT_GE(delays[0], std::chrono::milliseconds(50));
   EXPECT_LT(delays[0], std::chrono::milliseconds(2000));
+  EXPECT_TRUE(held.get().ok());
+}
+
+TEST_F(ClientTest, RetriesGoOnUntilTheDeadlineWithTheDefaultOptions) {
+  ServerOptions options;
+  options.workers = 1;
+  options.queue_depth = 0;
+  Start(options);
+  // Short jobs have finished, so the server's pushback hint is short.
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(client_->Skeletonize(View(small_), {}).ok());
+  gate_.block = 1;
+  auto held = client_->SkeletonizeAsync(View(small_), {});
+  gate_.WaitStarted(1);
+  // The only worker is held, the queue holds nothing: every attempt is
+  // refused until the worker is let go, which happens only after more
+  // retries than a fixed count of attempts would make.
+  constexpr int kRetriesBeforeRelease = 8;
+  std::mutex mu;
+  int retries = 0;
+  CallOptions call;  // defaults but a long deadline, as the CLI's --timeout
+  call.timeout = std::chrono::seconds(300);
+  call.on_retry = [&](const absl::Status& s, int, std::chrono::milliseconds) {
+    EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
+    std::lock_guard<std::mutex> lock(mu);
+    if (++retries == kRetriesBeforeRelease) gate_.Release();
+  };
+  auto r = client_->Skeletonize(View(small_), {}, call);
+  EXPECT_TRUE(r.ok()) << r.status();
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    EXPECT_GE(retries, kRetriesBeforeRelease);
+  }
   EXPECT_TRUE(held.get().ok());
 }
 
@@ -357,8 +396,7 @@ TEST_F(ClientTest, RetriesStopAtTheDeadline) {
   gate_.block = 1;
   auto held = client_->SkeletonizeAsync(View(small_), {});
   gate_.WaitStarted(1);
-  CallOptions call;
-  call.max_attempts = 100;
+  CallOptions call;  // no limit on attempts but the deadline
   // Below the 2 s pushback the server sends while no job has finished.
   call.timeout = std::chrono::milliseconds(1000);
   int retries = 0;
@@ -370,24 +408,28 @@ TEST_F(ClientTest, RetriesStopAtTheDeadline) {
   EXPECT_TRUE(held.get().ok());
 }
 
-TEST_F(ClientTest, UnavailableIsRetriedWithBackoff) {
-  // Nothing listens on a port we bound and closed: UNAVAILABLE each attempt.
+// ClosedPort is a loopback port nothing listens on (bound, then closed):
+// every attempt to it is UNAVAILABLE.
+int ClosedPort() {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  EXPECT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
   socklen_t len = sizeof addr;
   ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
   ::close(fd);
-  ClientOptions o;
-  o.initial_backoff = std::chrono::milliseconds(1);
-  o.max_backoff = std::chrono::milliseconds(4);
-  o.max_attempts = 3;
-  auto client = Client::Create("127.0.0.1:" + std::to_string(ntohs(addr.sin_port)), o);
+  return ntohs(addr.sin_port);
+}
+
+TEST_F(ClientTest, UnavailableIsRetriedWithBackoff) {
+  auto client = Client::Create("127.0.0.1:" + std::to_string(ClosedPort()));
   ASSERT_TRUE(client.ok());
   std::vector<int> attempts;
   CallOptions call;
+  call.retry.initial_backoff = std::chrono::milliseconds(1);
+  call.retry.max_backoff = std::chrono::milliseconds(4);
+  call.retry.max_attempts = 3;
   call.on_retry = [&](const absl::Status& s, int attempt, std::chrono::milliseconds delay) {
     EXPECT_EQ(s.code(), absl::StatusCode::kUnavailable);
     EXPECT_LE(delay, std::chrono::milliseconds(5));
@@ -398,6 +440,24 @@ TEST_F(ClientTest, UnavailableIsRetriedWithBackoff) {
   EXPECT_EQ(attempts, (std::vector<int>{1, 2}));
   auto health = (*client)->CheckHealth();
   EXPECT_EQ(health.status().code(), absl::StatusCode::kUnavailable);
+}
+
+TEST_F(ClientTest, WithoutALimitOnAttemptsRetriesGoOnAtTheCappedBackoffUntilTheDeadline) {
+  auto client = Client::Create("127.0.0.1:" + std::to_string(ClosedPort()));
+  ASSERT_TRUE(client.ok());
+  std::vector<std::chrono::milliseconds> delays;
+  CallOptions call;
+  call.timeout = std::chrono::milliseconds(500);
+  call.retry.initial_backoff = std::chrono::milliseconds(1);
+  call.retry.max_backoff = std::chrono::milliseconds(8);  // reached at the 4th retry
+  call.on_retry = [&](const absl::Status&, int, std::chrono::milliseconds delay) {
+    delays.push_back(delay);
+  };
+  auto r = (*client)->Skeletonize(View(small_), {}, call);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kUnavailable) << r.status();
+  // Far more than a count of 5, each within the cap (and its jitter).
+  EXPECT_GT(delays.size(), 10u);
+  for (std::chrono::milliseconds d : delays) EXPECT_LE(d, std::chrono::milliseconds(10));
 }
 
 TEST_F(ClientTest, SixteenConcurrentThreadsGetCorrectResults) {
@@ -511,7 +571,7 @@ TEST(ServerBinary, SigtermDrainsAnAcceptedJobAndExitsZero) {
   const std::vector<float> xyz = Scan(synthetic::Shape::kTree, 200000, 9);
   std::promise<void> accepted;
   CallOptions call;
-  call.max_attempts = 1;
+  call.retry.max_attempts = 1;
   call.timeout = std::chrono::seconds(300);
   call.on_accepted = [&](std::uint32_t, const std::string&) { accepted.set_value(); };
   auto f = (*client)->SkeletonizeAsync(View(xyz), {}, call);
@@ -613,6 +673,37 @@ TEST_F(CliRemote, SkeletonizeRemoteEqualsLocal) {
   Result usage = Run("skeletonize x.ply --jobs 2");
   EXPECT_EQ(usage.code, 2);
   EXPECT_THAT(usage.err, HasSubstr("--server"));
+}
+
+TEST_F(CliRemote, RetryFlagsBoundTheAttempts) {
+  ASSERT_EQ(Run("generate tube -o x.ply --points 3000").code, 0);
+  // A server whose one worker is held and whose queue takes nothing.
+  Gate gate;
+  ServerOptions options;
+  options.address = "127.0.0.1:0";
+  options.workers = 1;
+  options.queue_depth = 0;
+  options.skeletonize = gate.Fn();
+  gate.block = 1;
+  auto busy = Server::Start(options);
+  ASSERT_TRUE(busy.ok()) << busy.status();
+  auto client = Client::Create("127.0.0.1:" + std::to_string((*busy)->port()));
+  ASSERT_TRUE(client.ok());
+  const std::vector<float> held_cloud = Scan(synthetic::Shape::kTube, 2000, 7);
+  auto held = (*client)->SkeletonizeAsync(View(held_cloud), {});
+  gate.WaitStarted(1);
+  const std::string address = "127.0.0.1:" + std::to_string((*busy)->port());
+  Result once = Run("skeletonize x.ply -o y.json --max-attempts 1 --server " + address);
+  EXPECT_EQ(once.code, 1) << once.err;
+  EXPECT_THAT(once.err, HasSubstr("server busy"));
+  Result bad = Run("skeletonize x.ply --max-backoff -1 --server " + address);
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_THAT(bad.err, HasSubstr("--max-backoff"));
+  EXPECT_EQ(Run("skeletonize x.ply --max-attempts 2").code, 2);  // needs --server
+  gate.Release();
+  EXPECT_TRUE(held.get().ok());
+  client->reset();
+  (*busy)->Shutdown(std::chrono::seconds(10));
 }
 
 TEST_F(CliRemote, HealthAndServerInfo) {

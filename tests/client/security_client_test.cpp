@@ -100,7 +100,7 @@ class SecureClientTest : public ::testing::Test {
     if (!client.ok()) return client.status();
     CallOptions call;
     call.timeout = std::chrono::seconds(30);
-    call.max_attempts = retries != nullptr ? 5 : 1;
+    call.retry.max_attempts = retries != nullptr ? 5 : 1;
     call.on_retry = [retries](const absl::Status&, int, std::chrono::milliseconds) {
       if (retries != nullptr) ++*retries;
     };
@@ -204,7 +204,6 @@ TEST_F(SecureClientTest, RetriesCarryTheToken) {
   StartServer(false, false, true, o);
   ClientOptions options;
   options.auth_token = kToken;
-  options.max_pushback = std::chrono::milliseconds(10);
   auto client = Client::Create(address_, options);
   ASSERT_TRUE(client.ok()) << client.status();
   gate_.block = 1;
@@ -214,7 +213,8 @@ TEST_F(SecureClientTest, RetriesCarryTheToken) {
   std::atomic<int> retries{0};
   CallOptions call;
   call.timeout = std::chrono::seconds(60);
-  call.max_attempts = 5;
+  call.retry.max_attempts = 5;
+  call.retry.max_pushback = std::chrono::milliseconds(10);
   call.on_retry = [&](const absl::Status& s, int, std::chrono::milliseconds) {
     EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted) << s;
     ++retries;

@@ -77,13 +77,7 @@ TEST(Soak, LoadWithinBudgetEveryJobOkOrRetriedResourceExhausted) {
                         "--queue-depth=" + std::to_string(kQueueDepth),
                         "--memory-budget-bytes=" + std::to_string(kBudgetBytes)});
   ASSERT_TRUE(server.WaitStarted()) << server.Log();
-  ClientOptions options;
-  // Retries bounded by each call's deadline, not by a count: under this load
-  // a job may be refused many times before a worker is free.
-  options.max_attempts = 1000;
-  options.initial_backoff = std::chrono::milliseconds(20);
-  options.max_backoff = std::chrono::milliseconds(500);
-  auto made = Client::Create(server.address(), options);
+  auto made = Client::Create(server.address());
   ASSERT_TRUE(made.ok()) << made.status();
   std::unique_ptr<Client> client = std::move(*made);
   ASSERT_TRUE(server.WaitServing(client.get())) << server.Log();
@@ -120,8 +114,13 @@ TEST(Soak, LoadWithinBudgetEveryJobOkOrRetriedResourceExhausted) {
     loops.emplace_back([&, t] {
       for (int n = 0; !stop.load(); ++n) {
         const std::size_t c = (t + n) % clouds.size();
+        // Retries bounded by the call's deadline, not by a count (the
+        // default): under this load a job may be refused many times before
+        // a worker is free.
         CallOptions call;
         call.timeout = std::chrono::seconds(120);
+        call.retry.initial_backoff = std::chrono::milliseconds(20);
+        call.retry.max_backoff = std::chrono::milliseconds(500);
         call.client_job_id = "soak-" + std::to_string(t) + "-" + std::to_string(n);
         call.on_retry = [&](const absl::Status& s, int, std::chrono::milliseconds) {
           std::lock_guard<std::mutex> lock(mu);

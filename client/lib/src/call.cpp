@@ -33,8 +33,7 @@ class Call : public std::enable_shared_from_this<Call> {
         options_(std::move(options)),
         call_(std::move(call)),
         done_(std::move(done)),
-        deadline_(DeadlineOf(call_)),
-        max_attempts_(call_.max_attempts > 0 ? call_.max_attempts : impl->options_.max_attempts) {
+        deadline_(DeadlineOf(call_)) {
     if (call_.chunk_points == 0) call_.chunk_points = 1;
     options_.set_expected_points(cloud.size);
     options_.set_client_job_id(call_.client_job_id);
@@ -64,7 +63,6 @@ class Call : public std::enable_shared_from_this<Call> {
   CallOptions call_;
   SkeletonCallback done_;
   const Clock::time_point deadline_;
-  const int max_attempts_;
   std::uint64_t cancel_id_ = 0;
 
   std::mutex mu_;
@@ -248,11 +246,12 @@ void Call::AttemptDone(const grpc::Status& status, long long pushback,
     Finish(absl::CancelledError("the call was cancelled"));
     return;
   }
-  if (!Retryable(error.code()) || attempts >= max_attempts_) {
+  const RetryPolicy& policy = call_.retry;
+  if (!Retryable(error.code()) || (policy.max_attempts > 0 && attempts >= policy.max_attempts)) {
     Finish(error);
     return;
   }
-  const std::chrono::milliseconds delay = impl_->Backoff(attempts, pushback);
+  const std::chrono::milliseconds delay = impl_->Backoff(policy, attempts, pushback);
   const Clock::time_point when = Clock::now() + delay;
   if (when >= deadline_) {
     Finish(error);  // no time left for another attempt: the last error says most
@@ -278,6 +277,28 @@ void Call::Finish(absl::StatusOr<Skeleton> result) {
 }
 
 }  // namespace
+
+}  // namespace ogskel::client_internal
+
+namespace ogskel {
+
+absl::Status ValidateRetryPolicy(const RetryPolicy& p) {
+  if (p.max_attempts < 0) {
+    return absl::InvalidArgumentError("retry.max_attempts must be >= 0 (0 = until the deadline)");
+  }
+  if (p.initial_backoff.count() < 0 || p.max_backoff.count() < 0 || p.max_pushback.count() < 0) {
+    return absl::InvalidArgumentError("retry backoffs must be >= 0");
+  }
+  if (!(p.jitter >= 0 && p.jitter <= 1)) return absl::InvalidArgumentError("retry.jitter must be 0 .. 1");
+  if (!(p.backoff_multiplier >= 1)) {
+    return absl::InvalidArgumentError("retry.backoff_multiplier must be >= 1");
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace ogskel
+
+namespace ogskel::client_internal {
 
 void StartSkeletonizeCall(Client::Impl* impl, PointCloudView cloud, v1::JobOptions options,
                           CallOptions call, SkeletonCallback done) {

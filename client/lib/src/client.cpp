@@ -31,11 +31,6 @@ const char* HealthStatusName(HealthStatus status) {
 absl::StatusOr<std::unique_ptr<Client>> Client::Create(std::string target,
                                                        ClientOptions options) {
   if (target.empty()) return absl::InvalidArgumentError("empty server address");
-  if (options.max_attempts < 1) return absl::InvalidArgumentError("max_attempts must be >= 1");
-  if (!(options.jitter >= 0 && options.jitter <= 1))
-    return absl::InvalidArgumentError("jitter must be 0 .. 1");
-  if (!(options.backoff_multiplier >= 1))
-    return absl::InvalidArgumentError("backoff_multiplier must be >= 1");
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(options.max_message_bytes);
   args.SetMaxSendMessageSize(options.max_message_bytes);
@@ -67,6 +62,10 @@ const std::string& Client::target() const { return impl_->target_; }
 void Client::SkeletonizeAsync(PointCloudView cloud, const SkeletonizeOptions& options,
                               const CallOptions& call, SkeletonCallback done) {
   if (absl::Status s = ValidateOptions(options); !s.ok()) {
+    done(s);
+    return;
+  }
+  if (absl::Status s = ValidateRetryPolicy(call.retry); !s.ok()) {
     done(s);
     return;
   }

@@ -53,18 +53,19 @@ class Client::Impl {
   }
 
   // Backoff is the delay before retry `attempt` + 1 after attempt `attempt`
-  // failed; `pushback` (>= 0) is the server's hint.
-  std::chrono::milliseconds Backoff(int attempt, long long pushback) {
+  // failed under `policy`; `pushback` (>= 0) is the server's hint.
+  std::chrono::milliseconds Backoff(const RetryPolicy& policy, int attempt, long long pushback) {
     if (pushback >= 0) {
-      return std::min(std::chrono::milliseconds(pushback), options_.max_pushback);
+      return std::min(std::chrono::milliseconds(pushback), policy.max_pushback);
     }
-    double ms = static_cast<double>(options_.initial_backoff.count()) *
-                std::pow(options_.backoff_multiplier, attempt - 1);
-    ms = std::min(ms, static_cast<double>(options_.max_backoff.count()));
+    // pow() of a large attempt count is inf, and min() brings it back.
+    double ms = static_cast<double>(policy.initial_backoff.count()) *
+                std::pow(policy.backoff_multiplier, attempt - 1);
+    ms = std::min(ms, static_cast<double>(policy.max_backoff.count()));
     double factor;
     {
       std::lock_guard<std::mutex> lock(rng_mu_);
-      std::uniform_real_distribution<double> jitter(1 - options_.jitter, 1 + options_.jitter);
+      std::uniform_real_distribution<double> jitter(1 - policy.jitter, 1 + policy.jitter);
       factor = jitter(rng_);
     }
     return std::chrono::milliseconds(static_cast<long long>(std::max(0.0, ms * factor)));

@@ -15,21 +15,34 @@
 
 namespace ogskel {
 
-// ClientOptions configure a Client (its channel and its retry policy).
-struct ClientOptions {
-  // Most attempts per call, the first included (1 = never retry). Retries are
-  // only made for UNAVAILABLE and RESOURCE_EXHAUSTED and never past the
-  // call's deadline.
-  int max_attempts = 5;
+// RetryPolicy says how a call retries: after UNAVAILABLE (the server is
+// unreachable, restarting or draining) and RESOURCE_EXHAUSTED (busy: its
+// queue or memory budget is full for now), never after other errors, and
+// never past the call's deadline. The defaults keep trying until the
+// deadline, so a call with a long --timeout outlives a server restart or a
+// busy spell, while the backoff stays short enough that a freed server does
+// not idle while its clients wait.
+struct RetryPolicy {
+  // Most attempts, the first included; 0 = no limit but the deadline,
+  // 1 = never retry.
+  int max_attempts = 0;
   // Backoff before retry n (n = 1, 2, ...): min(initial_backoff *
   // backoff_multiplier^(n-1), max_backoff), then scaled by a random factor in
   // [1 - jitter, 1 + jitter]. A grpc-retry-pushback-ms trailer from the
-  // server replaces the computed delay (capped at max_pushback).
+  // server (its estimate of when a worker is free) replaces the computed
+  // delay, capped at max_pushback.
   std::chrono::milliseconds initial_backoff{100};
-  std::chrono::milliseconds max_backoff{5000};
+  std::chrono::milliseconds max_backoff{2000};
   double backoff_multiplier = 2.0;
   double jitter = 0.2;
   std::chrono::milliseconds max_pushback{10000};
+};
+
+// ValidateRetryPolicy returns InvalidArgument naming the first bad field.
+absl::Status ValidateRetryPolicy(const RetryPolicy& policy);
+
+// ClientOptions configure a Client (its channel and its security).
+struct ClientOptions {
   // Largest message the client sends or receives, bytes. Skeletons with labels
   // of a large cloud are big (4 bytes per point): the default is 1 GiB.
   int max_message_bytes = 1 << 30;
@@ -82,8 +95,8 @@ struct CallOptions {
   CancelToken* cancel = nullptr;
   // Free text naming the job in the server's log (JobOptions.client_job_id).
   std::string client_job_id;
-  // Overrides ClientOptions::max_attempts for this call when > 0.
-  int max_attempts = 0;
+  // How the call retries (see RetryPolicy): by default until the deadline.
+  RetryPolicy retry;
 };
 
 }  // namespace ogskel
