@@ -1,13 +1,17 @@
 // ogskel::Client and the CLI against in-process servers with TLS, mutual TLS
 // and bearer tokens; the PKI is made with openssl at test time
 // (tests/support/test_certs.h).
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <future>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -251,7 +255,7 @@ TEST_F(SecureClientTest, BadFilesAreClearErrorsNamingTheFile) {
   add([&](ClientOptions& o) { o.tls_ca_file = key; },
       "TLS CA file " + key + ": no PEM certificate in it");
   add([&](ClientOptions& o) { o.tls_ca_file = dir_.string(); },
-      "TLS CA file " + dir_.string() + ": cannot read");
+      "TLS CA file " + dir_.string() + ": not a regular file");
   add([&](ClientOptions& o) { o.tls_cert_file = cert; },
       "client certificate and key files must be given together");
   add([&](ClientOptions& o) { o.tls_key_file = key; },
@@ -280,6 +284,26 @@ TEST_F(SecureClientTest, BadFilesAreClearErrorsNamingTheFile) {
     EXPECT_THAT(client.status().message(), HasSubstr(c.expected));
     EXPECT_THAT(client.status().message(), Not(HasSubstr(key_line)));
     EXPECT_THAT(client.status().message(), Not(HasSubstr(kToken)));
+  }
+}
+
+TEST_F(SecureClientTest, AFifoAsTokenOrPemFileIsRefusedInsteadOfBlocking) {
+  const std::string fifo = (dir_ / "fifo").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (int which = 0; which < 2; ++which) {
+    ClientOptions o;
+    (which == 0 ? o.auth_token_file : o.tls_ca_file) = fifo;
+    auto create = std::async(std::launch::async, [&] { return Client::Create("127.0.0.1:1", o); });
+    if (create.wait_for(std::chrono::seconds(30)) != std::future_status::ready) {
+      // Blocked in open(): a writer that closes at once lets it go.
+      const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+      if (fd >= 0) ::close(fd);
+      ADD_FAILURE() << "Client::Create blocked on " << fifo;
+    }
+    auto client = create.get();
+    ASSERT_FALSE(client.ok());
+    EXPECT_EQ(client.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(client.status().message(), HasSubstr(fifo + ": not a regular file"));
   }
 }
 

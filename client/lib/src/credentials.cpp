@@ -1,7 +1,10 @@
 #include "credentials.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <utility>
@@ -14,19 +17,34 @@ namespace ogskel::client_internal {
 namespace {
 
 // ReadSmallFile reads a PEM or token file for Create; errors name `what` and
-// the path, never the content. The size cap stops a wrong path such as
-// /dev/zero from being read forever.
+// the path, never the content. Only a regular file: a FIFO would block
+// open() (and Create with it) until something writes to it, and the size
+// cap stops a device such as /dev/zero being read at all.
 absl::StatusOr<std::string> ReadSmallFile(const char* what, const std::string& path) {
   constexpr std::size_t kMaxBytes = 1u << 20;
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!f) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
     return absl::InvalidArgumentError(
         absl::StrCat(what, " ", path, ": cannot open: ", std::strerror(errno)));
   }
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+    return absl::InvalidArgumentError(absl::StrCat(what, " ", path, ": not a regular file"));
+  }
   std::string data(kMaxBytes + 1, '\0');
-  data.resize(std::fread(data.data(), 1, data.size(), f.get()));
-  if (std::ferror(f.get()))
-    return absl::InvalidArgumentError(absl::StrCat(what, " ", path, ": cannot read"));
+  std::size_t n = 0;
+  while (n < data.size()) {
+    const ssize_t got = ::read(fd, data.data() + n, data.size() - n);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) return absl::InvalidArgumentError(absl::StrCat(what, " ", path, ": cannot read"));
+    if (got == 0) break;
+    n += static_cast<std::size_t>(got);
+  }
+  data.resize(n);
   if (data.size() > kMaxBytes)
     return absl::InvalidArgumentError(absl::StrCat(what, " ", path, ": larger than 1 MiB"));
   if (data.empty()) return absl::InvalidArgumentError(absl::StrCat(what, " ", path, ": empty file"));
