@@ -15,6 +15,7 @@
 #include "logging.h"
 #include "metrics.h"
 #include "job_limits.h"
+#include "listen_address.h"
 #include "service.h"
 #include "worker_pool.h"
 
@@ -35,7 +36,12 @@ absl::Status ConfigureLogging(const LogOptions& options) {
 }
 
 absl::Status ValidateServerOptions(const ServerOptions& o) {
-  if (o.address.empty()) return absl::InvalidArgumentError("--address must not be empty");
+  if (absl::Status s = ValidateListenAddress("--address", o.address); !s.ok()) return s;
+  if (!o.metrics_address.empty()) {
+    if (absl::Status s = ValidateListenAddress("--metrics-address", o.metrics_address); !s.ok()) {
+      return s;
+    }
+  }
   if (o.workers < 0 || o.workers > 1024) {
     return absl::InvalidArgumentError(
         absl::StrFormat("--workers=%d must be 0 (hardware cores) .. 1024", o.workers));
@@ -89,6 +95,10 @@ class Server::Impl {
     const bool use_tls = tls.has_value();
     const bool mtls = use_tls && !tls->client_ca.empty();
     const bool use_auth = auth.has_value();
+    if (absl::Status s = CheckPortFree("--address", options_.address); !s.ok()) {
+      pool_.Shutdown();
+      return s;
+    }
     if (absl::Status s = StartMetrics(); !s.ok()) {
       pool_.Shutdown();
       return s;
@@ -109,13 +119,14 @@ class Server::Impl {
     grpc::ServerBuilder builder;
     builder.AddListeningPort(options_.address, credentials, &port_);
     builder.SetMaxReceiveMessageSize(static_cast<int>(options_.max_message_bytes));
+    AddConnectionArguments(&builder);
     builder.RegisterService(&service_);
     server_ = builder.BuildAndStart();
     if (server_ == nullptr || port_ == 0) {
       metrics_.StopServing();
       pool_.Shutdown();
-      return absl::UnavailableError(
-          absl::StrCat("cannot listen on --address=", options_.address));
+      return absl::UnavailableError(absl::StrCat(
+          "cannot listen on --address=", options_.address, " (is the port in use?)"));
     }
     if (auto* health = server_->GetHealthCheckService()) {
       // The whole server ("") and the service by name; both go NOT_SERVING
@@ -164,6 +175,13 @@ class Server::Impl {
   int metrics_port() const { return metrics_.port(); }
 
  private:
+  // AddConnectionArguments: one listening socket per port (gRPC's
+  // SO_REUSEPORT would let a second server share it and take half the
+  // connections).
+  void AddConnectionArguments(grpc::ServerBuilder* builder) const {
+    builder->AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  }
+
   // StartMetrics serves /metrics when --metrics-address is set. The load
   // gauges read the same state as GetServerInfo, at scrape time.
   absl::Status StartMetrics() {

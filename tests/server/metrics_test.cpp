@@ -365,10 +365,11 @@ TEST_F(MetricsTest, TakenMetricsPortIsAClearStartupError) {
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kUnavailable);
   EXPECT_THAT(refused.status().message(), HasSubstr("--metrics-address=" + taken));
 
+  // Not host:port at all: refused before anything binds.
   second.metrics_address = "not-an-address";
   refused = Server::Start(second);
   ASSERT_FALSE(refused.ok());
-  EXPECT_EQ(refused.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(refused.status().message(), HasSubstr("--metrics-address=not-an-address"));
 
   // The first server's endpoint still answers.

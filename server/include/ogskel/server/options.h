@@ -24,8 +24,10 @@ using SkeletonizeFn = std::function<absl::StatusOr<Skeleton>(
     PointCloudView cloud, const SkeletonizeOptions& options, RunControl* control)>;
 
 struct ServerOptions {
-  // Address to listen on, host:port [--address]. Port 0 picks a free port
-  // (see Server::port()).
+  // Address to listen on, host:port [--address]: an IPv4 address, [IPv6] or
+  // a host name, port 0 .. 65535. Port 0 picks a free port (see
+  // Server::port()). A port another process listens on is an error at start
+  // (gRPC's SO_REUSEPORT is off, so two servers never share a port).
   std::string address = "0.0.0.0:50051";
   // Worker threads computing skeletons [--workers]; 0 = hardware cores.
   int workers = 0;
@@ -77,7 +79,8 @@ struct LogOptions {
 };
 
 // ValidateServerOptions returns InvalidArgument naming the first bad field
-// (by its flag).
+// (by its flag), e.g. "--address=127.0.0.1:99999: the port must be 0 ..
+// 65535".
 absl::Status ValidateServerOptions(const ServerOptions& options);
 
 }  // namespace ogskel::server
