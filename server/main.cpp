@@ -42,6 +42,14 @@ ABSL_FLAG(uint64_t, max_message_bytes, ServerOptions{}.max_message_bytes,
           "largest request message accepted, in bytes");
 ABSL_FLAG(uint64_t, memory_budget_bytes, ServerOptions{}.memory_budget_bytes,
           "bytes of buffered points (12 per point) all jobs together may hold");
+ABSL_FLAG(double, connection_idle_timeout, Seconds(ServerOptions{}.connection_idle_timeout),
+          "seconds a connection may stay without calls (or unfinished handshake) before it is "
+          "closed; 0 = never");
+ABSL_FLAG(double, max_connection_age, Seconds(ServerOptions{}.max_connection_age),
+          "seconds after which a connection is closed (GOAWAY) so clients re-resolve and reach "
+          "new replicas; 0 = never");
+ABSL_FLAG(double, max_connection_age_grace, Seconds(ServerOptions{}.max_connection_age_grace),
+          "seconds calls on a connection past --max-connection-age get to finish");
 ABSL_FLAG(double, drain_seconds, Seconds(ServerOptions{}.drain),
           "on SIGTERM/SIGINT: time running and queued jobs get to finish before they are "
           "cancelled");
@@ -62,10 +70,23 @@ ABSL_FLAG(std::string, log_format, LogOptions{}.format, "text or json (one objec
 namespace {
 
 constexpr const char* kFlagNames[] = {
-    "address",        "workers",           "queue_depth", "max_points",
-    "max_message_bytes", "memory_budget_bytes", "drain_seconds", "metrics_address",
-    "tls_cert",       "tls_key",           "tls_client_ca", "auth_token_file",
-    "log_level",      "log_format",
+    "address",
+    "workers",
+    "queue_depth",
+    "max_points",
+    "max_message_bytes",
+    "memory_budget_bytes",
+    "connection_idle_timeout",
+    "max_connection_age",
+    "max_connection_age_grace",
+    "drain_seconds",
+    "metrics_address",
+    "tls_cert",
+    "tls_key",
+    "tls_client_ca",
+    "auth_token_file",
+    "log_level",
+    "log_format",
 };
 
 // ApplyEnvironment sets each flag from OGSKEL_<NAME> when that is set; called
@@ -153,7 +174,14 @@ int main(int argc, char** argv) {
   options.max_points = absl::GetFlag(FLAGS_max_points);
   options.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
   options.memory_budget_bytes = absl::GetFlag(FLAGS_memory_budget_bytes);
-  if (!MillisecondsFlag("--drain-seconds", absl::GetFlag(FLAGS_drain_seconds), &options.drain)) {
+  if (!MillisecondsFlag("--connection-idle-timeout", absl::GetFlag(FLAGS_connection_idle_timeout),
+                        &options.connection_idle_timeout) ||
+      !MillisecondsFlag("--max-connection-age", absl::GetFlag(FLAGS_max_connection_age),
+                        &options.max_connection_age) ||
+      !MillisecondsFlag("--max-connection-age-grace",
+                        absl::GetFlag(FLAGS_max_connection_age_grace),
+                        &options.max_connection_age_grace) ||
+      !MillisecondsFlag("--drain-seconds", absl::GetFlag(FLAGS_drain_seconds), &options.drain)) {
     return 2;
   }
   options.metrics_address = absl::GetFlag(FLAGS_metrics_address);

@@ -5,6 +5,7 @@
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -58,8 +59,18 @@ absl::Status ValidateServerOptions(const ServerOptions& o) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "--max-message-bytes=%d must be 1024 .. %d", o.max_message_bytes, INT_MAX));
   }
-  if (o.drain.count() < 0 || o.drain > std::chrono::hours(24)) {
-    return absl::InvalidArgumentError("--drain-seconds must be 0 .. 86400");
+  const std::pair<const char*, std::chrono::milliseconds> durations[] = {
+      {"--connection-idle-timeout", o.connection_idle_timeout},
+      {"--max-connection-age", o.max_connection_age},
+      {"--max-connection-age-grace", o.max_connection_age_grace},
+      {"--drain-seconds", o.drain},
+  };
+  for (const auto& [flag, d] : durations) {
+    // A day at most: gRPC takes its durations as int milliseconds.
+    if (d.count() < 0 || d > std::chrono::hours(24)) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "%s=%g must be 0 .. 86400 seconds", flag, static_cast<double>(d.count()) / 1000));
+    }
   }
   if (o.memory_budget_bytes < 12) {
     return absl::InvalidArgumentError(absl::StrFormat(
@@ -143,6 +154,8 @@ class Server::Impl {
         .Num("max_points", options_.max_points)
         .Num("max_message_bytes", options_.max_message_bytes)
         .Num("memory_budget_bytes", options_.memory_budget_bytes)
+        .Num("connection_idle_timeout_s", Seconds(options_.connection_idle_timeout))
+        .Num("max_connection_age_s", Seconds(options_.max_connection_age))
         // Whether, never with what: no file content goes to the log.
         .Bool("tls", use_tls)
         .Bool("mtls", mtls)
@@ -175,11 +188,30 @@ class Server::Impl {
   int metrics_port() const { return metrics_.port(); }
 
  private:
-  // AddConnectionArguments: one listening socket per port (gRPC's
-  // SO_REUSEPORT would let a second server share it and take half the
-  // connections).
+  static double Seconds(std::chrono::milliseconds d) {
+    return std::chrono::duration<double>(d).count();
+  }
+
+  // AddConnectionArguments bounds the connections: one listening socket per
+  // port (gRPC's SO_REUSEPORT would let a second server share it and take
+  // half the connections), idle ones and unfinished handshakes closed after
+  // --connection-idle-timeout, every one closed after --max-connection-age
+  // (calls on it get the grace to finish) so clients re-resolve and reach
+  // replicas started since.
   void AddConnectionArguments(grpc::ServerBuilder* builder) const {
+    auto ms = [](std::chrono::milliseconds d) { return static_cast<int>(d.count()); };
     builder->AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+    if (options_.connection_idle_timeout.count() > 0) {
+      builder->AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS,
+                                  ms(options_.connection_idle_timeout));
+      builder->AddChannelArgument(GRPC_ARG_SERVER_HANDSHAKE_TIMEOUT_MS,
+                                  ms(options_.connection_idle_timeout));
+    }
+    if (options_.max_connection_age.count() > 0) {
+      builder->AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS, ms(options_.max_connection_age));
+      builder->AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
+                                  ms(options_.max_connection_age_grace));
+    }
   }
 
   // StartMetrics serves /metrics when --metrics-address is set. The load

@@ -20,6 +20,7 @@
 #include "ogskel/client/client.h"
 #include "ogskel/core/skeletonize.h"
 #include "ogskel/synthetic/shapes.h"
+#include "support/dns_server.h"
 #include "support/same_skeleton.h"
 #include "support/scan.h"
 #include "support/server_process.h"
@@ -288,6 +289,59 @@ TEST_F(Replicas, ReplicaKilledMidUploadIsRetriedOnTheOther) {
 
 TEST_F(Replicas, ReplicaKilledMidRunIsRetriedOnTheOther) {
   KillDuring([](const ServerInfo& i) { return i.running > 0; }, 65536);
+}
+
+
+// A client of a name that resolves to the replicas (a headless Service)
+// connects to those there are; it re-resolves only when a connection closes.
+// --max-connection-age closes them now and then, so a replica started later
+// (the HPA scaling up) gets calls too. The name is served by a DNS server of
+// the test's own; the replicas listen on two loopback addresses with the same
+// port, as pods do.
+TEST(LateReplica, AClientSpreadsOverAReplicaStartedAfterItConnected) {
+  testing_support::DnsServer dns;
+  ASSERT_GT(dns.port(), 0);
+  const std::vector<std::string> flags = {"--workers=1", "--max-connection-age=1",
+                                          "--max-connection-age-grace=60"};
+  auto with = [&](std::string address) {
+    std::vector<std::string> f = flags;
+    f.push_back("--address=" + address);
+    return f;
+  };
+  ServerProcess first(with("127.0.0.2:0"));
+  ASSERT_TRUE(first.WaitStarted()) << first.Log();
+  const std::string port = std::to_string(first.port());
+  dns.SetAddresses({"127.0.0.2"});
+  auto client = Client::Create("dns://127.0.0.1:" + std::to_string(dns.port()) +
+                               "/replicas.test:" + port);
+  ASSERT_TRUE(client.ok()) << client.status();
+  const std::vector<float> small = Scan(synthetic::Shape::kTube, 2000, 5);
+  CallOptions call;
+  call.timeout = std::chrono::seconds(60);
+  call.client_job_id = "before";
+  auto r = (*client)->Skeletonize(View(small), {}, call);
+  ASSERT_TRUE(r.ok()) << r.status();
+
+  // The second replica starts (on the same port, another address) and the
+  // name resolves to both from now on.
+  ServerProcess second(with("127.0.0.3:" + port));
+  ASSERT_TRUE(second.WaitStarted()) << second.Log();
+  dns.SetAddresses({"127.0.0.2", "127.0.0.3"});
+  // gRPC re-resolves at most every 30 s: bounded well above that.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  int calls = 0;
+  while (second.LogLines("job").empty()) {
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline)
+        << calls << " calls, none reached the later replica; DNS queries: " << dns.queries();
+    call.client_job_id = "after-" + std::to_string(calls++);
+    r = (*client)->Skeletonize(View(small), {}, call);
+    ASSERT_TRUE(r.ok()) << r.status();
+    // Paces the calls (one job log line each), not a wait for anything.
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  std::printf("the later replica got a call after %d calls\n", calls);
+  EXPECT_GE(dns.queries(), 2);
+  client->reset();
 }
 
 }  // namespace

@@ -1,6 +1,18 @@
-// The server's listening socket: one port per server (no SO_REUSEPORT), and
-// addresses checked before anything binds. In-process servers on port 0.
+// The server's listening socket and its connections: one port per server
+// (no SO_REUSEPORT), addresses checked before anything binds, idle
+// connections closed after --connection-idle-timeout, and connections closed
+// after --max-connection-age while their calls still finish. In-process
+// servers on port 0; waits are on the channel's state or a socket read,
+// bounded by a deadline, never a sleep.
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
+#include <future>
 #include <memory>
 #include <string>
 #include <vector>
@@ -16,7 +28,17 @@ namespace {
 using ::testing::HasSubstr;
 using namespace testing_fixture;  // NOLINT: the fixture's helpers
 
-using ConnectionTest = ServerTest;
+class ConnectionTest : public ServerTest {
+ protected:
+  // Connected makes a channel of its own and waits until it is READY.
+  std::shared_ptr<grpc::Channel> Connected() {
+    auto channel = grpc::CreateChannel("127.0.0.1:" + std::to_string(server_->port()),
+                                       grpc::InsecureChannelCredentials());
+    EXPECT_TRUE(channel->WaitForConnected(std::chrono::system_clock::now() +
+                                          std::chrono::seconds(30)));
+    return channel;
+  }
+};
 
 TEST_F(ConnectionTest, ASecondServerOnTheSamePortFailsToStartNamingThePort) {
   StartServer();
@@ -79,6 +101,70 @@ TEST(ListenAddress, MalformedAddressesAreRefusedBeforeAnythingBinds) {
     absl::StatusOr<std::unique_ptr<Server>> s = Server::Start(o);
     EXPECT_TRUE(s.ok()) << good << ": " << s.status();
   }
+}
+
+TEST_F(ConnectionTest, AConnectionWithoutCallsIsClosedAfterTheIdleTimeout) {
+  ServerOptions options;
+  options.connection_idle_timeout = std::chrono::milliseconds(500);
+  StartServer(options);
+  // An HTTP/2 connection that made a call and then nothing: the server says
+  // GOAWAY, the channel leaves READY (and reconnects for its next call).
+  auto channel = Connected();
+  ASSERT_EQ(channel->GetState(false), GRPC_CHANNEL_READY);
+  EXPECT_TRUE(channel->WaitForStateChange(GRPC_CHANNEL_READY, std::chrono::system_clock::now() +
+                                                                  std::chrono::seconds(30)))
+      << "the idle connection stayed open";
+  // A TCP connection that never says anything: closed too.
+  const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  timeval timeout{30, 0};  // a bound, not an expectation
+  ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+  sockaddr_in addr{};
+  addr.sin_family = AF_INET;
+  addr.sin_port = htons(static_cast<std::uint16_t>(server_->port()));
+  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
+  char buf[256];
+  ssize_t n;
+  while ((n = ::recv(fd, buf, sizeof buf, 0)) > 0) {
+  }
+  const int err = errno;
+  ::close(fd);
+  EXPECT_TRUE(n == 0 || (err != EAGAIN && err != EWOULDBLOCK))
+      << "the silent connection stayed open";
+  ExpectServing();
+}
+
+TEST_F(ConnectionTest, AConnectionPastItsMaximumAgeIsClosedAndItsCallStillFinishes) {
+  ServerOptions options;
+  options.max_connection_age = std::chrono::milliseconds(300);
+  options.max_connection_age_grace = std::chrono::seconds(120);
+  options.workers = 1;
+  options.skeletonize = gate_.Fn();
+  StartServer(options);
+  gate_.block = 1;
+  auto channel = Connected();
+  auto stub = v1::Skeletonizer::NewStub(channel);
+  auto running = std::async(std::launch::async, [&] {
+    grpc::ClientContext ctx;
+    SetDeadline(&ctx, std::chrono::seconds(120));
+    CallResult r;
+    auto writer = stub->Skeletonize(&ctx, &r.response);
+    for (const auto& m : Messages(small_, 500, OptionsMessage())) writer->Write(m);
+    writer->WritesDone();
+    r.status = writer->Finish();
+    return r;
+  });
+  gate_.WaitStarted(1);
+  // The connection reaches its age while the job runs: GOAWAY, so the
+  // channel is no longer READY for new calls...
+  EXPECT_TRUE(channel->WaitForStateChange(GRPC_CHANNEL_READY, std::chrono::system_clock::now() +
+                                                                  std::chrono::seconds(30)))
+      << "the connection outlived --max-connection-age";
+  // ... but the call on it gets the grace period to finish.
+  gate_.Release();
+  const CallResult r = running.get();
+  EXPECT_TRUE(r.status.ok()) << r.status.error_message();
 }
 
 }  // namespace

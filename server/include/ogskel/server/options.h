@@ -44,6 +44,19 @@ struct ServerOptions {
   // [--memory-budget-bytes]; a job that would exceed it: RESOURCE_EXHAUSTED.
   std::uint64_t memory_budget_bytes = 1ull << 30;
 
+  // A connection without calls for this long is closed (GOAWAY; clients
+  // reconnect when they next call), and so is one that has not finished its
+  // handshake by then [--connection-idle-timeout, seconds]; 0 = never (and
+  // gRPC's 120 s handshake limit).
+  std::chrono::milliseconds connection_idle_timeout{60'000};
+  // Connections are closed (GOAWAY) after this age, +-10 % jitter, so that
+  // long-lived clients re-resolve the service's name and reach replicas
+  // started since [--max-connection-age, seconds]; 0 = never.
+  std::chrono::milliseconds max_connection_age{300'000};
+  // After that, calls in flight on the old connection get this long to
+  // finish before it is cut [--max-connection-age-grace, seconds]: the CLI's
+  // default --timeout, so no job it starts is cut.
+  std::chrono::milliseconds max_connection_age_grace{600'000};
   // On Shutdown() without an argument (ogskel-server on SIGTERM/SIGINT):
   // time uploads, queued and running jobs get to finish before they are
   // cancelled [--drain-seconds].
