@@ -11,8 +11,10 @@ add_library(ogskel_server_lib STATIC
   src/listen_address.cpp
   src/logging.cpp
   src/metrics.cpp
+  src/peer_uploads.cpp
   src/service.cpp
   src/server.cpp
+  src/upload_watchdog.cpp
 )
 find_package(prometheus-cpp CONFIG REQUIRED)
 target_include_directories(ogskel_server_lib

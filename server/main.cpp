@@ -42,6 +42,12 @@ ABSL_FLAG(uint64_t, max_message_bytes, ServerOptions{}.max_message_bytes,
           "largest request message accepted, in bytes");
 ABSL_FLAG(uint64_t, memory_budget_bytes, ServerOptions{}.memory_budget_bytes,
           "bytes of buffered points (12 per point) all jobs together may hold");
+ABSL_FLAG(double, upload_idle_timeout, Seconds(ServerOptions{}.upload_idle_timeout),
+          "seconds an upload may go without a message adding options or points before it is "
+          "ended (DEADLINE_EXCEEDED) and its memory freed; 0 = never");
+ABSL_FLAG(int32_t, max_uploads_per_peer, ServerOptions{}.max_uploads_per_peer,
+          "uploads one client IP address may have in progress at once; more get "
+          "RESOURCE_EXHAUSTED at once; 0 = no limit");
 ABSL_FLAG(double, connection_idle_timeout, Seconds(ServerOptions{}.connection_idle_timeout),
           "seconds a connection may stay without calls (or unfinished handshake) before it is "
           "closed; 0 = never");
@@ -76,6 +82,8 @@ constexpr const char* kFlagNames[] = {
     "max_points",
     "max_message_bytes",
     "memory_budget_bytes",
+    "upload_idle_timeout",
+    "max_uploads_per_peer",
     "connection_idle_timeout",
     "max_connection_age",
     "max_connection_age_grace",
@@ -174,7 +182,10 @@ int main(int argc, char** argv) {
   options.max_points = absl::GetFlag(FLAGS_max_points);
   options.max_message_bytes = absl::GetFlag(FLAGS_max_message_bytes);
   options.memory_budget_bytes = absl::GetFlag(FLAGS_memory_budget_bytes);
-  if (!MillisecondsFlag("--connection-idle-timeout", absl::GetFlag(FLAGS_connection_idle_timeout),
+  options.max_uploads_per_peer = absl::GetFlag(FLAGS_max_uploads_per_peer);
+  if (!MillisecondsFlag("--upload-idle-timeout", absl::GetFlag(FLAGS_upload_idle_timeout),
+                        &options.upload_idle_timeout) ||
+      !MillisecondsFlag("--connection-idle-timeout", absl::GetFlag(FLAGS_connection_idle_timeout),
                         &options.connection_idle_timeout) ||
       !MillisecondsFlag("--max-connection-age", absl::GetFlag(FLAGS_max_connection_age),
                         &options.max_connection_age) ||

@@ -46,6 +46,9 @@ absl::Status Job::Add(const v1::SkeletonizeRequest& request) {
             expected_, limits_.max_points));
       }
       if (expected_ > 0) {
+        if (absl::Status s = CheckFitsBudget(expected_, "JobOptions.expected_points="); !s.ok()) {
+          return s;
+        }
         if (!reservation_.Grow(expected_ * v1::kBytesPerPoint)) {
           return absl::ResourceExhaustedError(absl::StrFormat(
               "memory budget exhausted: %d points need %d bytes but only %d of "
@@ -83,6 +86,7 @@ absl::Status Job::Add(const v1::SkeletonizeRequest& request) {
             "the cloud exceeds the server's limit --max-points=%d (at least %d points sent)",
             limits_.max_points, total));
       }
+      if (absl::Status s = CheckFitsBudget(total, "a cloud of at least "); !s.ok()) return s;
       if (!reservation_.Grow(total * v1::kBytesPerPoint)) {
         return absl::ResourceExhaustedError(absl::StrFormat(
             "memory budget exhausted: buffering %d points needs %d bytes, more than is free of "
@@ -99,6 +103,16 @@ absl::Status Job::Add(const v1::SkeletonizeRequest& request) {
   }
   return absl::InvalidArgumentError(absl::StrFormat(
       "message %d carries neither options nor points", messages_));
+}
+
+absl::Status Job::CheckFitsBudget(std::uint64_t points, const char* what) const {
+  const std::uint64_t bytes = points * v1::kBytesPerPoint;
+  if (bytes <= limits_.budget->limit()) return absl::OkStatus();
+  // Retrying cannot help: even an idle server never has this much.
+  return absl::InvalidArgumentError(absl::StrFormat(
+      "%s%d points need %d bytes, more than the whole --memory-budget-bytes=%d: this server "
+      "can never buffer it (at most %d points); send it to a server with a larger budget",
+      what, points, bytes, limits_.budget->limit(), limits_.budget->limit() / v1::kBytesPerPoint));
 }
 
 absl::Status Job::EndUpload() {

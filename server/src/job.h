@@ -43,8 +43,9 @@ class Job final : public PoolTask {
   Job(std::string id, JobLimits limits, SkeletonizeFn fn);
 
   // Add validates and applies one message of the upload stream:
-  // InvalidArgument for a malformed stream, ResourceExhausted when the memory
-  // budget is used up. After an error the job must not be used further.
+  // InvalidArgument for a malformed stream or a cloud larger than the whole
+  // memory budget (it can never fit), ResourceExhausted when the budget is
+  // used up for now. After an error the job must not be used further.
   absl::Status Add(const v1::SkeletonizeRequest& request);
   // EndUpload checks the complete stream (options seen, points present, as
   // many as announced).
@@ -75,6 +76,9 @@ class Job final : public PoolTask {
   double seconds_run() const { return seconds_run_; }
 
  private:
+  // CheckFitsBudget: InvalidArgument when `points` need more than the whole
+  // budget; `what` starts the message.
+  absl::Status CheckFitsBudget(std::uint64_t points, const char* what) const;
   void Release();
   bool DeadlinePassed() const;
 

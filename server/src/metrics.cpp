@@ -89,6 +89,13 @@ class Metrics::Impl {
                           "buffer (a rejected chunk does not count).")
                     .Register(*registry_)
                     .Add({})),
+        idle_(prometheus::BuildCounter()
+                  .Name("ogskel_upload_idle_timeouts_total")
+                  .Help("Uploads ended because they sent nothing for --upload-idle-timeout; "
+                        "their memory reservation was freed (the calls are in "
+                        "ogskel_jobs_total{code=\"DEADLINE_EXCEEDED\"} too).")
+                  .Register(*registry_)
+                  .Add({})),
         bytes_(prometheus::BuildCounter()
                    .Name("ogskel_bytes_received_total")
                    .Help("Bytes of Skeletonize* request messages received (serialized "
@@ -124,6 +131,8 @@ class Metrics::Impl {
     bytes_.Increment(static_cast<double>(bytes));
   }
 
+  void UploadIdle() { idle_.Increment(); }
+
   void JobFinished(grpc::StatusCode code, double seconds, double queue_wait_seconds) {
     const int c = static_cast<int>(code);
     jobs_[(c >= 0 && c < kCodes) ? c : grpc::StatusCode::UNKNOWN]->Increment();
@@ -158,6 +167,7 @@ class Metrics::Impl {
  private:
   const std::shared_ptr<prometheus::Registry> registry_;
   prometheus::Counter& points_;
+  prometheus::Counter& idle_;
   prometheus::Counter& bytes_;
   prometheus::Histogram& duration_;
   prometheus::Histogram& queue_wait_;
@@ -177,6 +187,8 @@ void Metrics::Received(std::uint64_t points, std::uint64_t bytes) {
 void Metrics::JobFinished(grpc::StatusCode code, double seconds, double queue_wait_seconds) {
   impl_->JobFinished(code, seconds, queue_wait_seconds);
 }
+
+void Metrics::UploadIdle() { impl_->UploadIdle(); }
 
 absl::Status Metrics::Serve(const std::string& address, const MetricsConfig& config,
                             std::function<LoadSample()> sample) {

@@ -9,6 +9,7 @@
 //   ogskel_jobs_total{code}              finished Skeletonize* calls by gRPC code
 //   ogskel_job_duration_seconds          whole call: upload + queue + run
 //   ogskel_job_queue_wait_seconds        submitted jobs' wait for a worker
+//   ogskel_upload_idle_timeouts_total    uploads ended by --upload-idle-timeout
 //   ogskel_points_received_total         points accepted into uploads
 //   ogskel_bytes_received_total          serialized request message bytes
 //   ogskel_queue_depth, ogskel_workers_busy, ogskel_jobs_in_flight,
@@ -67,6 +68,9 @@ class Metrics {
   // sees and observes its duration; `queue_wait_seconds` < 0 means the job
   // never reached the queue (refused during upload, or cancelled before).
   void JobFinished(grpc::StatusCode code, double seconds, double queue_wait_seconds);
+  // UploadIdle counts one upload ended by the idle timeout (its call is
+  // also counted by JobFinished, as DEADLINE_EXCEEDED).
+  void UploadIdle();
 
   // Serve starts the HTTP endpoint /metrics on `address` (host:port, port 0
   // picks one; see port()). `sample` is called on the endpoint's threads at

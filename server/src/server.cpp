@@ -60,6 +60,7 @@ absl::Status ValidateServerOptions(const ServerOptions& o) {
         "--max-message-bytes=%d must be 1024 .. %d", o.max_message_bytes, INT_MAX));
   }
   const std::pair<const char*, std::chrono::milliseconds> durations[] = {
+      {"--upload-idle-timeout", o.upload_idle_timeout},
       {"--connection-idle-timeout", o.connection_idle_timeout},
       {"--max-connection-age", o.max_connection_age},
       {"--max-connection-age-grace", o.max_connection_age_grace},
@@ -71,6 +72,10 @@ absl::Status ValidateServerOptions(const ServerOptions& o) {
       return absl::InvalidArgumentError(absl::StrFormat(
           "%s=%g must be 0 .. 86400 seconds", flag, static_cast<double>(d.count()) / 1000));
     }
+  }
+  if (o.max_uploads_per_peer < 0 || o.max_uploads_per_peer > 1'000'000) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "--max-uploads-per-peer=%d must be 0 (no limit) .. 1000000", o.max_uploads_per_peer));
   }
   if (o.memory_budget_bytes < 12) {
     return absl::InvalidArgumentError(absl::StrFormat(
@@ -154,6 +159,8 @@ class Server::Impl {
         .Num("max_points", options_.max_points)
         .Num("max_message_bytes", options_.max_message_bytes)
         .Num("memory_budget_bytes", options_.memory_budget_bytes)
+        .Num("upload_idle_timeout_s", Seconds(options_.upload_idle_timeout))
+        .Num("max_uploads_per_peer", static_cast<std::uint64_t>(options_.max_uploads_per_peer))
         .Num("connection_idle_timeout_s", Seconds(options_.connection_idle_timeout))
         .Num("max_connection_age_s", Seconds(options_.max_connection_age))
         // Whether, never with what: no file content goes to the log.
@@ -172,8 +179,11 @@ class Server::Impl {
         .Num("running", static_cast<std::uint64_t>(pool_.running()));
     if (auto* health = server_->GetHealthCheckService()) health->SetServingStatus(false);
     // Refuses new calls at once; in-flight calls get until the deadline, then
-    // gRPC cancels them, which cancels their jobs (OnCancel).
-    server_->Shutdown(std::chrono::system_clock::now() + drain);
+    // gRPC cancels them (their clients get UNAVAILABLE), which cancels their
+    // jobs (OnCancel).
+    const auto deadline = std::chrono::system_clock::now() + drain;
+    service_.BeginDrain(deadline);
+    server_->Shutdown(deadline);
     service_.WaitForCalls();
     server_->Wait();
     pool_.Shutdown();

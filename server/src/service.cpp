@@ -1,6 +1,7 @@
 #include "service.h"
 
 #include <chrono>
+#include <functional>
 #include <optional>
 #include <string>
 #include <thread>
@@ -8,6 +9,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "grpc/grpc.h"
 #include "logging.h"
 #include "ogskel/server/server.h"
 #include "ogskel/v1/convert.h"
@@ -40,27 +42,48 @@ class CallCore {
     kFinished,   // decided: BeginFinish has run (or is about to)
   };
 
-  CallCore(SkeletonizerService* service, grpc::CallbackServerContext* ctx)
+  // `slot` is the peer's upload slot, given back when the upload ends;
+  // `on_idle` runs (on the watchdog's thread) when the upload stalls.
+  CallCore(SkeletonizerService* service, grpc::CallbackServerContext* ctx, PeerUploads::Slot slot,
+           std::function<void()> on_idle)
       : service_(service),
         ctx_(ctx),
         job_(service->NewJob()),
         peer_(ctx->peer()),
-        start_(std::chrono::steady_clock::now()) {}
+        start_(std::chrono::steady_clock::now()),
+        watch_(service->watchdog()->Start(std::move(on_idle))),
+        slot_(std::move(slot)) {}
 
   SkeletonizerService* service() const { return service_; }
   Job& job() { return *job_; }
 
+  // EndWatch stops the watchdog watching the upload; once it returns no
+  // on_idle runs. OnDone's first act, before the reactor is deleted.
+  void EndWatch() { watch_->End(); }
+
   // BeginApply is called by a read reaction that got a message: false when
   // the call was finished meanwhile (the message is then dropped).
   bool BeginApply() { return Transition(Upload::kReceiving, Upload::kApplying); }
-  // EndApply: true when the next read may start; false when the call was
-  // finished while the message was applied. ApplyFailed: the message was
-  // refused, the caller ends the upload.
-  bool EndApply() { return Transition(Upload::kApplying, Upload::kReceiving); }
+  // EndApply: true when the next read may start (the upload made progress);
+  // false when the call was finished while the message was applied.
+  // ApplyFailed: the message was refused, the caller ends the upload.
+  bool EndApply() {
+    if (!Transition(Upload::kApplying, Upload::kReceiving)) return false;
+    watch_->Progress();
+    return true;
+  }
   void ApplyFailed() { Transition(Upload::kApplying, Upload::kEnded); }
   // StreamEnded is called by the read reaction that got no message: false
   // when the call was finished meanwhile.
   bool StreamEnded() { return Transition(Upload::kReceiving, Upload::kEnded); }
+  // IdleEnded is called by the watchdog: true when the upload was waiting
+  // for a message (none being applied), which it then ends.
+  bool IdleEnded() { return Transition(Upload::kReceiving, Upload::kEnded); }
+
+  // ReadFailed: the stream did not end by the client's half-close but broke
+  // in the transport (a cancel, the deadline, the drain, a lost connection);
+  // gRPC's own flag, read before the cancellation is reported.
+  bool ReadFailed() const { return grpc_call_failed_before_recv_message(ctx_->c_call()) != 0; }
 
   // OnMessage applies one request; the first JobOptions also check that the
   // queue has room, so a busy server refuses before the upload.
@@ -76,15 +99,31 @@ class CallCore {
     return s;
   }
 
-  // EndOfStream checks the upload once the stream has ended: complete,
-  // unless the call was cancelled. A read cut short by the deadline can
-  // arrive before IsCancelled() turns true: an incomplete upload past the
-  // deadline is the deadline's doing, not a malformed stream.
+  // EndOfStream checks the upload once the stream has ended cleanly (as far
+  // as the call can tell: see UploadReactor::OnSendInitialMetadataDone). A
+  // read cut short by the deadline can look clean: an incomplete upload past
+  // the deadline is the deadline's doing, not a malformed stream.
   absl::Status EndOfStream() {
-    if (ctx_->IsCancelled()) return CancelStatus();
     absl::Status s = job_->EndUpload();
     if (!s.ok() && CancelledByDeadline(ctx_->deadline())) return CancelStatus();
     return s;
+  }
+
+  // CutStatus is what the client of a call cut short without a transport
+  // failure got: gRPC ends a call by itself when a message exceeds
+  // --max-message-bytes (RESOURCE_EXHAUSTED), and so does the deadline or
+  // the drain. Remembered, for the cancellation that follows.
+  absl::Status CutStatus() {
+    absl::Status cut = CancelStatus();
+    if (cut.code() == absl::StatusCode::kCancelled) {
+      cut = absl::ResourceExhaustedError(absl::StrFormat(
+          "the upload was cut short: a request message was larger than "
+          "--max-message-bytes=%d (gRPC refuses it; ServerInfo.limits.max_message_bytes)",
+          service_->options().max_message_bytes));
+    }
+    std::lock_guard<std::mutex> lock(mu_);
+    cut_ = cut;
+    return cut;
   }
 
   // Submit hands the job to the pool; returns the queue position. Not OK
@@ -92,7 +131,12 @@ class CallCore {
   // then finishes the call (FailUpload).
   absl::StatusOr<std::uint32_t> Submit(Job::DoneFn done, Job::ProgressFn progress) {
     job_->Prepare(std::move(done), std::move(progress), ctx_->deadline());
-    if (!Transition(Upload::kEnded, Upload::kSubmitted)) return CancelStatus();
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (upload_ != Upload::kEnded || cancelled_) return CancelStatus();
+      upload_ = Upload::kSubmitted;
+    }
+    EndUpload();
     absl::StatusOr<std::uint32_t> position = service_->pool()->Submit(job_);
     if (!position.ok()) {
       // Never queued: the caller finishes the call, not the job.
@@ -102,26 +146,44 @@ class CallCore {
     return position;
   }
 
-  // Cancel reacts to OnCancel. True: nothing was submitted, the caller
-  // finishes the call now. False: the job will finish it, or the call is
-  // finished already.
-  bool Cancel() {
+  // Cancel reacts to OnCancel: a submitted job is cancelled (it then
+  // finishes the call). An upload is left to the reaction it has pending (a
+  // read, the headers, or the one running), which fails now and finishes the
+  // call: only the failed read tells a client's cancel from gRPC cutting the
+  // call itself (an oversized message), and OnCancel may come before it.
+  void Cancel() {
     {
       std::lock_guard<std::mutex> lock(mu_);
-      if (upload_ == Upload::kFinished) return false;
-      if (upload_ != Upload::kSubmitted) return true;
+      cancelled_ = true;
+      if (upload_ != Upload::kSubmitted) return;
     }
     if (service_->pool()->Remove(job_.get())) {
       job_->Drop(CancelStatus());
     } else {
       job_->Cancel();
     }
-    return false;
   }
 
+  // cancelled: OnCancel has come.
+  bool cancelled() const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return cancelled_;
+  }
+
+  // CancelStatus is what the client of a cancelled call got: gRPC does not
+  // say who cancelled, so it is told from the deadline, the drain and what
+  // the call saw.
   absl::Status CancelStatus() const {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (cut_) return *cut_;
+    }
     if (CancelledByDeadline(ctx_->deadline())) {
       return absl::DeadlineExceededError("the call's deadline passed");
+    }
+    if (service_->DrainCutCalls()) {
+      return absl::UnavailableError(
+          "the server shut down before the call ended (--drain-seconds passed)");
     }
     return absl::CancelledError("the client cancelled the call");
   }
@@ -131,7 +193,7 @@ class CallCore {
   // BeginFinish returns false when the call was already finished; otherwise
   // it logs and counts the job and the caller must call Finish() (its last
   // act).
-  bool BeginFinish(const absl::Status& status) {
+  bool BeginFinish(const absl::Status& finish_with) {
     bool submitted;
     {
       std::lock_guard<std::mutex> lock(mu_);
@@ -139,6 +201,10 @@ class CallCore {
       submitted = upload_ == Upload::kSubmitted;
       upload_ = Upload::kFinished;
     }
+    EndUpload();
+    // Logged and counted as the client sees it: once the call is cancelled
+    // gRPC has sent the client its own code, and Finish() changes nothing.
+    const absl::Status status = ctx_->IsCancelled() ? CancelStatus() : finish_with;
     if (queue_full_ && status.code() == absl::StatusCode::kResourceExhausted) {
       // Adaptive (see WorkerPool::RetryHint): a fixed hint is too long for
       // short jobs (clients idle while workers free up) and too short for
@@ -158,6 +224,16 @@ class CallCore {
   }
 
  private:
+  // EndUpload gives the peer's upload slot back and stops the watchdog (not
+  // under mu_: End() may wait for an on_idle that takes it).
+  void EndUpload() {
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      slot_.Release();
+    }
+    watch_->End();
+  }
+
   // Transition moves the upload from `from` to `to`; false (and no change)
   // when it is elsewhere.
   bool Transition(Upload from, Upload to) {
@@ -209,9 +285,13 @@ class CallCore {
   const std::chrono::steady_clock::time_point start_;
   std::optional<SkeletonStats> stats_;  // set on the thread that finishes
   bool queue_full_ = false;             // likewise
+  const std::unique_ptr<UploadWatchdog::Watch> watch_;
 
-  std::mutex mu_;
+  mutable std::mutex mu_;
   Upload upload_ ABSL_GUARDED_BY(mu_) = Upload::kReceiving;
+  PeerUploads::Slot slot_ ABSL_GUARDED_BY(mu_);
+  std::optional<absl::Status> cut_ ABSL_GUARDED_BY(mu_);  // see CutStatus
+  bool cancelled_ ABSL_GUARDED_BY(mu_) = false;
 };
 
 void FillResponse(const Skeleton& skeleton, const Job& job, v1::SkeletonizeResponse* response) {
@@ -231,8 +311,14 @@ class UploadReactor : public Base {
   void OnReadDone(bool ok) override {
     if (!ok) {
       if (!core_.StreamEnded()) return;  // finished meanwhile
-      if (absl::Status s = core_.EndOfStream(); !s.ok()) return FailUpload(s);
-      UploadComplete();
+      if (core_.ReadFailed()) return FailUpload(core_.CancelStatus());
+      // The stream looks ended by the client, but gRPC also ends it so when
+      // it cuts the call itself (a message over --max-message-bytes): then
+      // the points so far are not the cloud. A cancellation seen already
+      // says so; else sending the headers tells the two apart, since that
+      // fails on a call that is cut.
+      if (core_.cancelled()) return FailUpload(core_.CutStatus());
+      this->StartSendInitialMetadata();
       return;
     }
     if (!core_.BeginApply()) return;
@@ -243,19 +329,25 @@ class UploadReactor : public Base {
     if (core_.EndApply()) this->StartRead(&request_);
   }
 
-  void OnCancel() override {
-    if (core_.Cancel()) FinishOnce(core_.CancelStatus());  // not submitted: nothing written
+  void OnSendInitialMetadataDone(bool ok) override {
+    if (!ok) return FailUpload(core_.CutStatus());
+    if (absl::Status s = core_.EndOfStream(); !s.ok()) return FailUpload(s);
+    UploadComplete();
   }
 
+  void OnCancel() override { core_.Cancel(); }
+
   void OnDone() override {
+    core_.EndWatch();
     SkeletonizerService* service = core_.service();
     delete this;
     service->CallDone();
   }
 
  protected:
-  UploadReactor(SkeletonizerService* service, grpc::CallbackServerContext* ctx)
-      : core_(service, ctx) {
+  UploadReactor(SkeletonizerService* service, grpc::CallbackServerContext* ctx,
+                PeerUploads::Slot slot)
+      : core_(service, ctx, std::move(slot), [this] { OnUploadIdle(); }) {
     service->CallStarted();
     this->StartRead(&request_);
   }
@@ -281,6 +373,18 @@ class UploadReactor : public Base {
   CallCore core_;
 
  private:
+  // On the watchdog's thread: the upload sent nothing for the idle timeout.
+  void OnUploadIdle() {
+    if (!core_.IdleEnded()) return;  // a message is being applied, or it ended
+    core_.service()->metrics()->UploadIdle();
+    const double seconds =
+        std::chrono::duration<double>(core_.service()->options().upload_idle_timeout).count();
+    FailUpload(absl::DeadlineExceededError(absl::StrFormat(
+        "the upload sent nothing for %g s (--upload-idle-timeout=%g): the call is ended and "
+        "its memory freed",
+        seconds, seconds)));
+  }
+
   SkeletonizeRequest request_;
 };
 
@@ -288,8 +392,8 @@ class UploadReactor : public Base {
 class SkeletonizeReactor final : public UploadReactor<grpc::ServerReadReactor<SkeletonizeRequest>> {
  public:
   SkeletonizeReactor(SkeletonizerService* service, grpc::CallbackServerContext* ctx,
-                     v1::SkeletonizeResponse* response)
-      : UploadReactor(service, ctx), response_(response) {}
+                     PeerUploads::Slot slot, v1::SkeletonizeResponse* response)
+      : UploadReactor(service, ctx, std::move(slot)), response_(response) {}
 
  private:
   void UploadComplete() override {
@@ -317,8 +421,9 @@ class SkeletonizeReactor final : public UploadReactor<grpc::ServerReadReactor<Sk
 class StreamReactor final
     : public UploadReactor<grpc::ServerBidiReactor<SkeletonizeRequest, SkeletonizeEvent>> {
  public:
-  StreamReactor(SkeletonizerService* service, grpc::CallbackServerContext* ctx)
-      : UploadReactor(service, ctx) {}
+  StreamReactor(SkeletonizerService* service, grpc::CallbackServerContext* ctx,
+                PeerUploads::Slot slot)
+      : UploadReactor(service, ctx, std::move(slot)) {}
 
   void OnWriteDone(bool ok) override {
     absl::Status finish_with;
@@ -513,7 +618,20 @@ class RejectedReactor final : public Reactor {
 
 SkeletonizerService::SkeletonizerService(const ServerOptions& options, WorkerPool* pool,
                                          MemoryBudget* budget, Metrics* metrics)
-    : options_(options), pool_(pool), budget_(budget), metrics_(metrics) {}
+    : options_(options),
+      pool_(pool),
+      budget_(budget),
+      metrics_(metrics),
+      watchdog_(options.upload_idle_timeout),
+      peer_uploads_(options.max_uploads_per_peer) {}
+
+void SkeletonizerService::BeginDrain(std::chrono::system_clock::time_point deadline) {
+  drain_deadline_.store(deadline.time_since_epoch().count());
+}
+
+bool SkeletonizerService::DrainCutCalls() const {
+  return std::chrono::system_clock::now().time_since_epoch().count() >= drain_deadline_.load();
+}
 
 std::shared_ptr<Job> SkeletonizerService::NewJob() {
   return std::make_shared<Job>(absl::StrCat("job-", next_job_.fetch_add(1)),
@@ -561,21 +679,39 @@ absl::Status SkeletonizerService::Authenticate(grpc::CallbackServerContext* cont
   return status;
 }
 
+absl::StatusOr<PeerUploads::Slot> SkeletonizerService::AcquireUploadSlot(
+    grpc::CallbackServerContext* context, const char* method) {
+  absl::StatusOr<PeerUploads::Slot> slot = peer_uploads_.Acquire(context->peer());
+  if (!slot.ok()) {
+    LogLine(LogLevel::kWarn, "peer_limit")
+        .Str("method", method)
+        .Str("peer", context->peer())
+        .Str("code", absl::StatusCodeToString(slot.status().code()))
+        .Str("message", std::string(slot.status().message()));
+  }
+  return slot;
+}
+
 grpc::ServerReadReactor<SkeletonizeRequest>* SkeletonizerService::Skeletonize(
     grpc::CallbackServerContext* context, v1::SkeletonizeResponse* response) {
+  using Rejected = RejectedReactor<grpc::ServerReadReactor<SkeletonizeRequest>>;
   if (absl::Status s = Authenticate(context, "Skeletonize"); !s.ok()) {
-    return new RejectedReactor<grpc::ServerReadReactor<SkeletonizeRequest>>(s, metrics_);
+    return new Rejected(s, metrics_);
   }
-  return new SkeletonizeReactor(this, context, response);
+  absl::StatusOr<PeerUploads::Slot> slot = AcquireUploadSlot(context, "Skeletonize");
+  if (!slot.ok()) return new Rejected(slot.status(), metrics_);
+  return new SkeletonizeReactor(this, context, std::move(*slot), response);
 }
 
 grpc::ServerBidiReactor<SkeletonizeRequest, SkeletonizeEvent>*
 SkeletonizerService::SkeletonizeStream(grpc::CallbackServerContext* context) {
+  using Rejected = RejectedReactor<grpc::ServerBidiReactor<SkeletonizeRequest, SkeletonizeEvent>>;
   if (absl::Status s = Authenticate(context, "SkeletonizeStream"); !s.ok()) {
-    return new RejectedReactor<grpc::ServerBidiReactor<SkeletonizeRequest, SkeletonizeEvent>>(
-        s, metrics_);
+    return new Rejected(s, metrics_);
   }
-  return new StreamReactor(this, context);
+  absl::StatusOr<PeerUploads::Slot> slot = AcquireUploadSlot(context, "SkeletonizeStream");
+  if (!slot.ok()) return new Rejected(slot.status(), metrics_);
+  return new StreamReactor(this, context, std::move(*slot));
 }
 
 grpc::ServerUnaryReactor* SkeletonizerService::GetServerInfo(

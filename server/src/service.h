@@ -4,6 +4,8 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
+#include <climits>
 #include <condition_variable>
 #include <cstdint>
 #include <mutex>
@@ -15,6 +17,8 @@
 #include "grpcpp/grpcpp.h"
 #include "job.h"
 #include "metrics.h"
+#include "peer_uploads.h"
+#include "upload_watchdog.h"
 #include "job_limits.h"
 #include "ogskel/server/options.h"
 #include "ogskel/v1/skeletonizer.grpc.pb.h"
@@ -42,6 +46,13 @@ class SkeletonizerService final : public v1::Skeletonizer::CallbackService {
   // upload is read. Call before the server starts.
   void RequireToken(BearerAuth auth) { auth_.emplace(std::move(auth)); }
 
+  // BeginDrain tells the service that the server drains until `deadline`:
+  // calls gRPC cancels from then on were cut by the drain (their clients get
+  // UNAVAILABLE), not by their clients.
+  void BeginDrain(std::chrono::system_clock::time_point deadline);
+  // DrainCutCalls: the drain's deadline has passed.
+  bool DrainCutCalls() const;
+
   // WaitForCalls blocks until every Skeletonize* call has finished (OnDone).
   void WaitForCalls();
   // calls is the number of Skeletonize* calls being served (not yet OnDone).
@@ -51,6 +62,8 @@ class SkeletonizerService final : public v1::Skeletonizer::CallbackService {
   std::shared_ptr<Job> NewJob();
   WorkerPool* pool() const { return pool_; }
   Metrics* metrics() const { return metrics_; }
+  const ServerOptions& options() const { return options_; }
+  UploadWatchdog* watchdog() { return &watchdog_; }
   void CallStarted();
   void CallDone();
 
@@ -58,13 +71,21 @@ class SkeletonizerService final : public v1::Skeletonizer::CallbackService {
   // Authenticate checks the call's token (OK when none is required) and logs
   // a refusal: the peer and the reason, never the header.
   absl::Status Authenticate(grpc::CallbackServerContext* context, const char* method) const;
+  // AcquireUploadSlot takes the peer's upload slot (--max-uploads-per-peer)
+  // and logs a refusal.
+  absl::StatusOr<PeerUploads::Slot> AcquireUploadSlot(grpc::CallbackServerContext* context,
+                                                      const char* method);
 
   const ServerOptions options_;
   WorkerPool* const pool_;
   MemoryBudget* const budget_;
   Metrics* const metrics_;
   std::optional<BearerAuth> auth_;  // set before the server starts
+  UploadWatchdog watchdog_;
+  PeerUploads peer_uploads_;
   std::atomic<std::uint64_t> next_job_{1};
+  // The drain's deadline, system_clock ticks; max = not draining.
+  std::atomic<std::int64_t> drain_deadline_{INT64_MAX};
   mutable std::mutex mu_;
   std::condition_variable calls_cv_;
   int calls_ ABSL_GUARDED_BY(mu_) = 0;

@@ -3,7 +3,8 @@
 if(TARGET ogskel_client)
   ogskel_test(client_tests
     SOURCES client_test.cpp security_client_test.cpp
-    LIBS ogskel_client ogskel_server_lib ogskel_synthetic ogskel_core Threads::Threads)
+    LIBS ogskel_client ogskel_server_lib ogskel_proto ogskel_synthetic ogskel_core gRPC::grpc++
+         Threads::Threads)
   # The subprocess tests run these binaries.
   add_dependencies(client_tests ogskel ogskel-server)
 endif()

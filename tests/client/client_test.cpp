@@ -36,6 +36,8 @@
 #include "ogskel/core/skeletonize.h"
 #include "ogskel/server/server.h"
 #include "ogskel/synthetic/shapes.h"
+#include "grpcpp/grpcpp.h"
+#include "ogskel/v1/skeletonizer.grpc.pb.h"
 
 namespace ogskel {
 namespace {
@@ -609,6 +611,63 @@ TEST(ServerBinary, ClientDestroyedRightAfterItsCallsIsSafe) {
     client->reset();
   }
   EXPECT_TRUE(server.Alive());
+}
+
+TEST(ServerBinary, ARealJobBesideFiveStalledUploadsSucceedsWithTheClisDefaults) {
+  // Five uploads announce 17895697 points each (5 x 214.7 MB: the whole
+  // default 1 GiB budget) and then send nothing. The server's idle timeout
+  // (2 s here, to keep the test short) ends them; the CLI, with its default
+  // options, keeps retrying the refused job until then.
+  ServerProcess server({"--workers=1", "--upload-idle-timeout=2"});
+  ASSERT_TRUE(server.WaitStarted()) << server.Log();
+  auto client = Client::Create(server.address());
+  ASSERT_TRUE(client.ok());
+  ASSERT_TRUE(server.WaitServing(client->get()));
+  auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+  auto stub = v1::Skeletonizer::NewStub(channel);
+  constexpr std::uint64_t kAnnounced = 17895697;
+  struct Stalled {
+    grpc::ClientContext ctx;
+    v1::SkeletonizeResponse response;
+    std::unique_ptr<grpc::ClientWriter<v1::SkeletonizeRequest>> writer;
+  };
+  std::vector<std::unique_ptr<Stalled>> stalled;
+  for (int i = 0; i < 5; ++i) {
+    auto s = std::make_unique<Stalled>();
+    s->ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+    s->writer = stub->Skeletonize(&s->ctx, &s->response);
+    v1::SkeletonizeRequest options;
+    options.mutable_options()->set_expected_points(kAnnounced);
+    ASSERT_TRUE(s->writer->Write(options));
+    stalled.push_back(std::move(s));
+  }
+  // The budget is all taken (bounded wait: the client is not told).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (true) {
+    auto info = (*client)->GetServerInfo();
+    ASSERT_TRUE(info.ok()) << info.status();
+    if (info->memory_used_bytes == 5 * 12 * kAnnounced) break;
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << info->memory_used_bytes;
+    std::this_thread::yield();
+  }
+
+  const fs::path dir = fs::path(::testing::TempDir()) / "ogskel_cli_beside_stalled";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  ASSERT_EQ(testing_support::RunCli(dir, "generate tube -o x.ply --points 5000").code, 0);
+  const auto local = testing_support::RunCli(dir, "skeletonize x.ply -o local.obj");
+  ASSERT_EQ(local.code, 0) << local.err;
+  const auto remote =
+      testing_support::RunCli(dir, "skeletonize x.ply -o remote.obj --server " + server.address());
+  EXPECT_EQ(remote.code, 0) << remote.err;
+  EXPECT_FALSE(Slurp(dir / "local.obj").empty());
+  EXPECT_TRUE(Slurp(dir / "local.obj") == Slurp(dir / "remote.obj")) << "the results differ";
+  for (auto& s : stalled) {
+    const grpc::Status status = s->writer->Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
+  }
+  EXPECT_TRUE(server.Alive());
+  fs::remove_all(dir);
 }
 
 class CliRemote : public ::testing::Test {

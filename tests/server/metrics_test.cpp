@@ -196,7 +196,8 @@ TEST_F(MetricsTest, CountersMoveByWhatTheCallsDid) {
   // Every metric is documented, and every code is exported from the start.
   for (const char* name :
        {"ogskel_jobs_total", "ogskel_job_duration_seconds", "ogskel_job_queue_wait_seconds",
-        "ogskel_points_received_total", "ogskel_bytes_received_total", "ogskel_queue_depth",
+        "ogskel_points_received_total", "ogskel_bytes_received_total",
+        "ogskel_upload_idle_timeouts_total", "ogskel_queue_depth",
         "ogskel_jobs_in_flight", "ogskel_workers_busy", "ogskel_workers", "ogskel_queue_capacity",
         "ogskel_memory_budget_used_bytes", "ogskel_memory_budget_bytes", "ogskel_max_points"}) {
     SCOPED_TRACE(name);

@@ -135,23 +135,6 @@ TEST_F(ServerTest, InvalidStreamsGiveTheirCodeAndTheServerKeepsServing) {
   WaitMemoryFree();
 }
 
-TEST_F(ServerTest, MemoryBudgetExceededIsResourceExhausted) {
-  ServerOptions options;
-  options.memory_budget_bytes = 12 * 1000;
-  StartServer(options);
-  const std::vector<float> xyz = Scan(synthetic::Shape::kTube, 1500, 2);
-  CallResult r = Call(Messages(xyz, 100, OptionsMessage(0, false, 1500)));
-  EXPECT_EQ(r.status.error_code(), grpc::RESOURCE_EXHAUSTED);
-  EXPECT_THAT(r.status.error_message(), HasSubstr("--memory-budget-bytes=12000"));
-  r = Call(Messages(xyz, 100, OptionsMessage()));
-  EXPECT_EQ(r.status.error_code(), grpc::RESOURCE_EXHAUSTED);
-  EXPECT_THAT(r.status.error_message(), HasSubstr("--memory-budget-bytes=12000"));
-  const std::vector<float> fits = Scan(synthetic::Shape::kTube, 900, 2);
-  r = Call(Messages(fits, 100, OptionsMessage()));
-  EXPECT_TRUE(r.status.ok()) << r.status.error_message();
-  WaitMemoryFree();
-}
-
 TEST_F(ServerTest, MessageLargerThanLimitIsRejected) {
   ServerOptions options;
   options.max_message_bytes = 64 * 1024;

@@ -1,6 +1,7 @@
 // tests/server/service_fixture.h: an in-process ogskel-server on port 0 and
 // the raw generated stub, with helpers to build upload streams; shared by the
-// end-to-end tests of the service.
+// end-to-end tests of the service (server_test.cpp, upload_limits_test.cpp,
+// connection_test.cpp).
 #pragma once
 
 #include <chrono>
@@ -121,12 +122,36 @@ class ServerTest : public ::testing::Test {
 
   // WaitMemoryFree polls (bounded) until no job holds budget: the server
   // releases it asynchronously after a cancelled call.
-  void WaitMemoryFree() {
+  void WaitMemoryFree() { WaitMemoryUsed(0); }
+
+  // WaitMemoryUsed polls (bounded) until the jobs hold exactly `bytes` of the
+  // budget: a reservation is made when the options arrive, which the client
+  // is not told about.
+  void WaitMemoryUsed(std::uint64_t bytes) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    while (Info().memory_used_bytes() != 0) {
-      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "memory budget never released";
+    while (Info().memory_used_bytes() != bytes) {
+      ASSERT_LT(std::chrono::steady_clock::now(), deadline)
+          << "memory used stays " << Info().memory_used_bytes() << ", not " << bytes;
       std::this_thread::yield();
     }
+  }
+
+  // Stalled is an upload that sent its options and then nothing: the call
+  // stays open until the server ends it (or the test's deadline).
+  struct Stalled {
+    grpc::ClientContext ctx;
+    SkeletonizeResponse response;
+    std::unique_ptr<grpc::ClientWriter<SkeletonizeRequest>> writer;
+    // Finish waits for the server's answer.
+    grpc::Status Finish() { return writer->Finish(); }
+  };
+  std::unique_ptr<Stalled> Stall(const SkeletonizeRequest& options,
+                                 std::chrono::seconds deadline = std::chrono::seconds(120)) {
+    auto s = std::make_unique<Stalled>();
+    SetDeadline(&s->ctx, deadline);
+    s->writer = stub_->Skeletonize(&s->ctx, &s->response);
+    EXPECT_TRUE(s->writer->Write(options));
+    return s;
   }
 
   Gate gate_;

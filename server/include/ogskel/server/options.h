@@ -41,9 +41,21 @@ struct ServerOptions {
   // RESOURCE_EXHAUSTED (gRPC's own check). Responses are not limited.
   std::uint64_t max_message_bytes = 4u << 20;
   // Bytes of buffered points (12 per point) all jobs together may hold
-  // [--memory-budget-bytes]; a job that would exceed it: RESOURCE_EXHAUSTED.
+  // [--memory-budget-bytes]; a job that would exceed it now:
+  // RESOURCE_EXHAUSTED (retry later); one that needs more than all of it:
+  // INVALID_ARGUMENT (it can never fit).
   std::uint64_t memory_budget_bytes = 1ull << 30;
 
+  // An upload (a Skeletonize* call still receiving its cloud) that adds no
+  // options or points for this long is ended with DEADLINE_EXCEEDED and its
+  // memory reservation freed [--upload-idle-timeout, seconds]; 0 = never.
+  // Counted in ogskel_upload_idle_timeouts_total and logged.
+  std::chrono::milliseconds upload_idle_timeout{30'000};
+  // Most uploads one peer (client IP address, any port) may have in progress
+  // at once [--max-uploads-per-peer]; one more is refused at once with
+  // RESOURCE_EXHAUSTED. 0 = no limit. Behind a proxy or a NAT every client
+  // is the same peer: raise it or set 0 there.
+  int max_uploads_per_peer = 32;
   // A connection without calls for this long is closed (GOAWAY; clients
   // reconnect when they next call), and so is one that has not finished its
   // handshake by then [--connection-idle-timeout, seconds]; 0 = never (and
