@@ -8,6 +8,7 @@ add_library(ogskel_server_lib STATIC
   src/worker_pool.cpp
   src/job_limits.cpp
   src/job.cpp
+  src/log_limiter.cpp
   src/listen_address.cpp
   src/logging.cpp
   src/metrics.cpp

@@ -5,6 +5,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "grpc/support/log.h"
+#include "log_limiter.h"
 #include "spdlog/sinks/stdout_sinks.h"
 #include "spdlog/spdlog.h"
 
@@ -41,6 +43,34 @@ void AppendJsonString(std::string_view s, std::string* out) {
     }
   }
   out->push_back('"');
+}
+
+// Limiter is the process-wide rate limit of LogLine::RateLimited (never
+// destroyed: gRPC's threads may log while the process exits).
+LogLimiter& Limiter() {
+  static LogLimiter* limiter = new LogLimiter(10, std::chrono::seconds(10));
+  return *limiter;
+}
+
+// GrpcLog receives gRPC's own log lines (gpr_log), which would otherwise go
+// to stderr in gRPC's format and break --log-format json.
+void GrpcLog(gpr_log_func_args* args) {
+  LogLevel level = LogLevel::kDebug;
+  if (args->severity == GPR_LOG_SEVERITY_ERROR) {
+    level = LogLevel::kError;
+  } else if (args->severity == GPR_LOG_SEVERITY_INFO) {
+    level = LogLevel::kInfo;
+  }
+  std::string_view file = args->file != nullptr ? args->file : "";
+  if (const std::size_t slash = file.rfind('/'); slash != std::string_view::npos) {
+    file.remove_prefix(slash + 1);
+  }
+  const std::uint64_t line = args->line > 0 ? static_cast<std::uint64_t>(args->line) : 0;
+  LogLine(level, "grpc")
+      .RateLimited(absl::StrCat("grpc ", absl::string_view(file.data(), file.size()), ":", line))
+      .Str("file", file)
+      .Num("line", line)
+      .Str("message", args->message != nullptr ? args->message : "");
 }
 
 bool NeedsQuotes(std::string_view s) {
@@ -84,7 +114,14 @@ absl::Status ConfigureLogger(std::string_view level, std::string_view format) {
   }
   g_json.store(json);
   spdlog::set_default_logger(std::move(logger));
+  gpr_set_log_function(&GrpcLog);
   return absl::OkStatus();
+}
+
+void FlushSuppressedLogLines() {
+  for (const auto& [kind, count] : Limiter().TakeSuppressed()) {
+    LogLine(LogLevel::kWarn, "log_suppressed").Str("of", kind).Num("count", count);
+  }
 }
 
 LogLine::LogLine(LogLevel level, std::string_view event)
@@ -99,7 +136,18 @@ LogLine::LogLine(LogLevel level, std::string_view event)
 }
 
 LogLine::~LogLine() {
-  if (enabled_) spdlog::log(ToSpd(level_), "{}", text_);
+  if (!enabled_) return;
+  if (!kind_.empty()) {
+    std::uint64_t suppressed = 0;
+    if (!Limiter().Admit(kind_, &suppressed)) return;
+    if (suppressed > 0) Num("suppressed", suppressed);
+  }
+  spdlog::log(ToSpd(level_), "{}", text_);
+}
+
+LogLine& LogLine::RateLimited(std::string kind) {
+  if (enabled_) kind_ = std::move(kind);
+  return *this;
 }
 
 void LogLine::Key(std::string_view key) {

@@ -189,6 +189,7 @@ class Server::Impl {
     pool_.Shutdown();
     server_.reset();
     metrics_.StopServing();
+    FlushSuppressedLogLines();
     LogLine(LogLevel::kInfo, "stopped");
   }
 

@@ -670,7 +670,10 @@ absl::Status SkeletonizerService::Authenticate(grpc::CallbackServerContext* cont
   }
   absl::Status status = auth_->Check(authorization);
   if (!status.ok()) {
+    // A misconfigured or hostile client can make thousands of these a
+    // second: a few per reason and window, and a count of the rest.
     LogLine(LogLevel::kWarn, "auth")
+        .RateLimited(absl::StrCat("auth ", status.message()))
         .Str("method", method)
         .Str("peer", context->peer())
         .Str("code", absl::StatusCodeToString(status.code()))
@@ -684,6 +687,7 @@ absl::StatusOr<PeerUploads::Slot> SkeletonizerService::AcquireUploadSlot(
   absl::StatusOr<PeerUploads::Slot> slot = peer_uploads_.Acquire(context->peer());
   if (!slot.ok()) {
     LogLine(LogLevel::kWarn, "peer_limit")
+        .RateLimited(absl::StrCat("peer_limit ", PeerHost(context->peer())))
         .Str("method", method)
         .Str("peer", context->peer())
         .Str("code", absl::StatusCodeToString(slot.status().code()))

@@ -69,10 +69,10 @@ class SkeletonizerService final : public v1::Skeletonizer::CallbackService {
 
  private:
   // Authenticate checks the call's token (OK when none is required) and logs
-  // a refusal: the peer and the reason, never the header.
+  // a refusal, rate-limited: the peer and the reason, never the header.
   absl::Status Authenticate(grpc::CallbackServerContext* context, const char* method) const;
   // AcquireUploadSlot takes the peer's upload slot (--max-uploads-per-peer)
-  // and logs a refusal.
+  // and logs a refusal, rate-limited.
   absl::StatusOr<PeerUploads::Slot> AcquireUploadSlot(grpc::CallbackServerContext* context,
                                                       const char* method);
 

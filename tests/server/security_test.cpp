@@ -23,6 +23,7 @@
 #include "ogskel/v1/convert.h"
 #include "ogskel/v1/skeletonizer.grpc.pb.h"
 #include "support/gate.h"
+#include "support/json_log.h"
 #include "support/scan.h"
 #include "support/stderr_capture.h"
 #include "support/test_certs.h"
@@ -34,6 +35,8 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using testing_support::Gate;
+using testing_support::JsonField;
+using testing_support::JsonLogLines;
 using testing_support::StderrCapture;
 using testing_support::TestCerts;
 
@@ -419,6 +422,48 @@ TEST_F(SecureServerTest, TokenAndKeyNeverReachTheLog) {
   EXPECT_THAT(log, Not(HasSubstr("s3cret")));
   EXPECT_THAT(log, Not(HasSubstr(certs_->Read("server.key").substr(28, 40))));
   EXPECT_THAT(log, Not(HasSubstr("PRIVATE KEY")));
+}
+
+TEST_F(SecureServerTest, RepeatedAuthWarningsAreRateLimitedWithACountOfTheSuppressed) {
+  ServerOptions options;
+  options.auth_token_file = WriteFile(dir_ / "token", kToken);
+  StderrCapture capture(dir_ / "server.log");
+  ASSERT_TRUE(ConfigureLogging("info", "json").ok());
+  StartServer(options);
+  constexpr int kCalls = 5000;
+  const auto channel = Plain();
+  for (int i = 0; i < kCalls; ++i) {
+    ASSERT_EQ(Info(channel).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  }
+  // Another reason is another kind of warning: not hidden by the first.
+  EXPECT_EQ(Info(channel, std::string("Bearer ") + kWrongToken).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  server_->Shutdown(std::chrono::seconds(10));  // reports what is still held back
+  server_.reset();
+  const std::string log = capture.Stop();
+  ASSERT_TRUE(ConfigureLogging("off", "text").ok());
+
+  int lines = 0, suppressed = 0, wrong = 0;
+  for (const std::string& line : JsonLogLines(log, "auth")) {
+    if (JsonField(line, "message") == "invalid bearer token") {
+      ++wrong;
+      continue;
+    }
+    EXPECT_EQ(JsonField(line, "message"), "missing bearer token") << line;
+    ++lines;
+    suppressed += std::atoi(JsonField(line, "suppressed").c_str());
+  }
+  for (const std::string& line : JsonLogLines(log, "log_suppressed")) {
+    if (JsonField(line, "of") == "auth missing bearer token") {
+      suppressed += std::atoi(JsonField(line, "count").c_str());
+    }
+  }
+  EXPECT_EQ(wrong, 1);
+  EXPECT_EQ(lines + suppressed, kCalls) << "every refusal is logged or counted";
+  // A few lines per 10 s window, however long the calls took: far fewer
+  // than the calls.
+  EXPECT_LE(lines, kCalls / 20);
+  EXPECT_GE(suppressed, kCalls / 2);
 }
 
 }  // namespace
