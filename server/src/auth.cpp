@@ -1,13 +1,18 @@
 #include "auth.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <memory>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "logging.h"
 #include "openssl/bio.h"
 #include "openssl/crypto.h"
 #include "openssl/err.h"
@@ -22,20 +27,55 @@ namespace {
 // /dev/zero from being read forever.
 constexpr std::size_t kMaxPemBytes = 1u << 20;
 
-// ReadSmallFile reads at most `max_bytes` of `path`. Errors name `flag` and
-// the file, never its content.
+// Who may read it matters for these two: a token or private key readable by
+// other users of the host is worth a warning at start (not an error: a
+// container's files are often 0644 and the container is the boundary).
+enum class Secret { kNo, kYes };
+
+// ReadSmallFile reads at most `max_bytes` of `path`, a regular file: a FIFO
+// would block open() (and the start, with the signals that could end it
+// blocked), a device such as /dev/zero never ends. Errors name `flag` and the
+// file, never its content.
 absl::StatusOr<std::string> ReadSmallFile(const char* flag, const std::string& path,
-                                          std::size_t max_bytes) {
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> f(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!f) {
+                                          std::size_t max_bytes, Secret secret = Secret::kNo) {
+  // O_NONBLOCK: open() of a FIFO without a writer returns at once; fstat
+  // then refuses it.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
     return absl::InvalidArgumentError(
         absl::StrCat(flag, " ", path, ": cannot open: ", std::strerror(errno)));
   }
-  std::string data(max_bytes + 1, '\0');
-  const std::size_t n = std::fread(data.data(), 1, data.size(), f.get());
-  if (std::ferror(f.get())) {
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) {
     return absl::InvalidArgumentError(
-        absl::StrCat(flag, " ", path, ": cannot read: ", std::strerror(errno)));
+        absl::StrCat(flag, " ", path, ": cannot stat: ", std::strerror(errno)));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        flag, " ", path, ": not a regular file (a FIFO, device or directory is not read)"));
+  }
+  if (secret == Secret::kYes && (st.st_mode & (S_IROTH | S_IWOTH)) != 0) {
+    LogLine(LogLevel::kWarn, "insecure_file")
+        .Str("flag", flag)
+        .Str("file", path)
+        .Str("mode", absl::StrFormat("%04o", st.st_mode & 07777))
+        .Str("message", "other users of this host can read it: chmod 600 (or 640 for a group)");
+  }
+  std::string data(max_bytes + 1, '\0');
+  std::size_t n = 0;
+  while (n < data.size()) {
+    const ssize_t got = ::read(fd, data.data() + n, data.size() - n);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(flag, " ", path, ": cannot read: ", std::strerror(errno)));
+    }
+    if (got == 0) break;
+    n += static_cast<std::size_t>(got);
   }
   if (n > max_bytes) {
     return absl::InvalidArgumentError(
@@ -101,7 +141,8 @@ absl::StatusOr<TlsFiles> LoadTlsFiles(const std::string& cert_file, const std::s
   TlsFiles files;
   absl::StatusOr<std::string> cert = ReadSmallFile("--tls-cert", cert_file, kMaxPemBytes);
   if (!cert.ok()) return cert.status();
-  absl::StatusOr<std::string> key = ReadSmallFile("--tls-key", key_file, kMaxPemBytes);
+  absl::StatusOr<std::string> key =
+      ReadSmallFile("--tls-key", key_file, kMaxPemBytes, Secret::kYes);
   if (!key.ok()) return key.status();
   files.cert_chain = std::move(*cert);
   files.private_key = std::move(*key);
@@ -140,7 +181,8 @@ absl::StatusOr<TlsFiles> LoadTlsFiles(const std::string& cert_file, const std::s
 
 absl::StatusOr<BearerAuth> BearerAuth::FromFile(const std::string& path) {
   // A little room for the trailing newline(s) trimmed below.
-  absl::StatusOr<std::string> data = ReadSmallFile("--auth-token-file", path, kMaxTokenBytes + 64);
+  absl::StatusOr<std::string> data =
+      ReadSmallFile("--auth-token-file", path, kMaxTokenBytes + 64, Secret::kYes);
   if (!data.ok()) return data.status();
   const absl::string_view token = absl::StripTrailingAsciiWhitespace(*data);
   absl::StatusOr<BearerAuth> auth = FromToken(std::string_view(token.data(), token.size()));

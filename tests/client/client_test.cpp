@@ -6,7 +6,9 @@
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -667,6 +669,29 @@ TEST(ServerBinary, ARealJobBesideFiveStalledUploadsSucceedsWithTheClisDefaults) 
     EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
   }
   EXPECT_TRUE(server.Alive());
+  fs::remove_all(dir);
+}
+
+TEST(ServerBinary, AFifoAsTokenFileIsRefusedAtOnceInsteadOfHangingTheStart) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "ogskel_fifo_token";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string fifo = (dir / "token").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  ServerProcess server({"--auth-token-file=" + fifo});
+  // Without a writer the FIFO blocks an open() for reading, and the server
+  // ignored SIGTERM while it waited: it must refuse it and exit instead.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (server.Alive() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));  // polling a child: no signal
+  }
+  const bool exited = !server.Alive();
+  if (!exited) {
+    const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    if (fd >= 0) ::close(fd);
+  }
+  EXPECT_TRUE(exited) << "the server hung reading " << fifo;
+  EXPECT_THAT(server.Log(), HasSubstr("--auth-token-file " + fifo + ": not a regular file"));
   fs::remove_all(dir);
 }
 

@@ -2,11 +2,15 @@
 // checks of the TLS and token files at start, and end-to-end calls over TLS,
 // mutual TLS and with tokens, made with the raw generated stubs. The test PKI
 // is generated with openssl at test time (tests/support/test_certs.h).
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <fcntl.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -111,7 +115,8 @@ TEST(BearerAuth, TokenFileIsTrimmedAndChecked) {
       {WriteFile(dir / "long", std::string(kMaxTokenBytes + 1, 'a')), "longer than 4096 bytes"},
       {WriteFile(dir / "huge", std::string(kMaxTokenBytes + 100, 'a')), "larger than"},
       {(dir / "missing").string(), "cannot open"},
-      {dir.string(), "cannot read"},  // a directory
+      {dir.string(), "not a regular file"},  // a directory
+      {"/dev/zero", "not a regular file"},
   };
   for (const Case& c : cases) {
     absl::StatusOr<BearerAuth> bad = BearerAuth::FromFile(c.path);
@@ -325,6 +330,83 @@ TEST_F(SecureServerTest, RefusedCallsAreAnsweredBeforeTheUploadEnds) {
 }
 
 // ---- Bad files at start -----------------------------------------------------
+
+TEST_F(SecureServerTest, OnlyRegularFilesAreReadSoAFifoCannotHangTheStart) {
+  const std::string fifo = (dir_ / "fifo").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string cert = certs_->Path("server.pem");
+  const std::string key = certs_->Path("server.key");
+  struct Case {
+    std::string flag;
+    ServerOptions options;
+  };
+  std::vector<Case> cases(4);
+  cases[0].flag = "--auth-token-file";
+  cases[0].options.auth_token_file = fifo;
+  cases[1].flag = "--tls-cert";
+  cases[1].options.tls_cert_file = fifo;
+  cases[1].options.tls_key_file = key;
+  cases[2].flag = "--tls-key";
+  cases[2].options.tls_cert_file = cert;
+  cases[2].options.tls_key_file = fifo;
+  cases[3].flag = "--tls-client-ca";
+  cases[3].options = TlsOptions(true);
+  cases[3].options.tls_client_ca_file = fifo;
+  for (Case& c : cases) {
+    SCOPED_TRACE(c.flag);
+    c.options.address = "127.0.0.1:0";
+    auto start = std::async(std::launch::async, [&] { return Server::Start(c.options); });
+    if (start.wait_for(std::chrono::seconds(30)) != std::future_status::ready) {
+      // Blocked in open(): give it a writer that closes at once, so the
+      // test can end.
+      const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+      if (fd >= 0) ::close(fd);
+      ADD_FAILURE() << "Server::Start blocked on " << c.flag << " " << fifo;
+    }
+    absl::StatusOr<std::unique_ptr<Server>> s = start.get();
+    ASSERT_FALSE(s.ok());
+    EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(s.status().message(), HasSubstr(c.flag + " " + fifo + ": not a regular file"));
+  }
+}
+
+TEST_F(SecureServerTest, AKeyOrTokenFileOthersCanReadIsWarnedAbout) {
+  const fs::path key = dir_ / "server.key";
+  fs::copy_file(certs_->Path("server.key"), key);
+  const fs::path token = dir_ / "token";
+  WriteFile(token, kToken);
+  ServerOptions options = TlsOptions(false);
+  options.tls_key_file = key.string();
+  options.auth_token_file = token.string();
+  auto start_and_log = [&](fs::perms mode) {
+    fs::permissions(key, mode);
+    fs::permissions(token, mode);
+    StderrCapture capture(dir_ / "server.log");
+    EXPECT_TRUE(ConfigureLogging("info", "json").ok());
+    StartServer(options);
+    server_->Shutdown(std::chrono::seconds(10));
+    server_.reset();
+    std::string log = capture.Stop();
+    EXPECT_TRUE(ConfigureLogging("off", "text").ok());
+    return log;
+  };
+  const std::string loose = start_and_log(fs::perms::owner_read | fs::perms::owner_write |
+                                          fs::perms::group_read | fs::perms::others_read);
+  std::vector<std::string> warned;
+  for (const std::string& line : JsonLogLines(loose, "insecure_file")) {
+    EXPECT_EQ(JsonField(line, "level"), "warning") << line;
+    EXPECT_EQ(JsonField(line, "mode"), "0644") << line;
+    warned.push_back(JsonField(line, "flag") + " " + JsonField(line, "file"));
+  }
+  EXPECT_THAT(warned, ::testing::UnorderedElementsAre("--tls-key " + key.string(),
+                                                      "--auth-token-file " + token.string()))
+      << loose;
+  EXPECT_THAT(loose, Not(HasSubstr(kToken)));
+  // Owner-only (or group-readable, as Kubernetes mounts Secrets): no warning.
+  const std::string tight = start_and_log(fs::perms::owner_read | fs::perms::group_read);
+  EXPECT_THAT(JsonLogLines(tight, "insecure_file"), ::testing::IsEmpty()) << tight;
+  EXPECT_THAT(JsonLogLines(tight, "start"), ::testing::SizeIs(1)) << tight;
+}
 
 TEST_F(SecureServerTest, BadFilesAreClearErrorsNamingFlagAndFile) {
   const std::string cert = certs_->Path("server.pem");

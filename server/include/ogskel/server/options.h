@@ -81,13 +81,15 @@ struct ServerOptions {
   // TLS: PEM files of the server's certificate chain and private key
   // [--tls-cert, --tls-key]; both empty = plaintext. With a client CA bundle
   // [--tls-client-ca] clients must present a certificate it signed (mutual
-  // TLS).
+  // TLS). Only regular files are read; a key readable by other users is
+  // warned about in the log.
   std::string tls_cert_file;
   std::string tls_key_file;
   std::string tls_client_ca_file;
   // File holding the bearer token clients must send as
   // `authorization: Bearer <token>` [--auth-token-file]; empty = no token
-  // required. Health checks stay open.
+  // required. Health checks stay open. A regular file; warned about when
+  // other users can read it.
   std::string auth_token_file;
 
   // For tests: the computation run by the workers; null = ogskel::skeletonize.
