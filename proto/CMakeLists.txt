@@ -47,6 +47,12 @@ ogskel_grpc_generate(ogskel_health_proto
   ROOT ${CMAKE_CURRENT_SOURCE_DIR}
   PROTOS grpc/health/v1/health.proto)
 
+# The server reflection protocol: the server serves it behind its token check,
+# the tests call it.
+ogskel_grpc_generate(ogskel_reflection_proto
+  ROOT ${CMAKE_CURRENT_SOURCE_DIR}
+  PROTOS grpc/reflection/v1alpha/reflection.proto)
+
 add_library(ogskel_proto_convert STATIC
   ogskel/v1/convert.cpp
   ogskel/v1/status_mapping.cpp)

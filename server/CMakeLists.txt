@@ -1,5 +1,6 @@
 # ogskel_server_lib: the ogskel.v1.Skeletonizer service (gRPC callback API),
-# its worker pool, limits, logging and Prometheus metrics; `ogskel-server`: a
+# its worker pool, limits, logging, Prometheus metrics and server reflection
+# (its own, behind the token: not gRPC's plugin); `ogskel-server`: a
 # thin main() over it. OpenSSL (the library gRPC itself uses on Debian) parses
 # the TLS files up front and hashes bearer tokens.
 find_package(OpenSSL REQUIRED)
@@ -13,6 +14,7 @@ add_library(ogskel_server_lib STATIC
   src/logging.cpp
   src/metrics.cpp
   src/peer_uploads.cpp
+  src/reflection.cpp
   src/service.cpp
   src/server.cpp
   src/upload_watchdog.cpp
@@ -23,7 +25,7 @@ target_include_directories(ogskel_server_lib
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(ogskel_server_lib
   PUBLIC ogskel_core absl::status absl::statusor
-  PRIVATE ogskel_proto_convert ogskel_proto gRPC::grpc++ gRPC::grpc++_reflection
+  PRIVATE ogskel_proto_convert ogskel_proto ogskel_health_proto ogskel_reflection_proto gRPC::grpc++
           prometheus-cpp::core prometheus-cpp::pull
           spdlog::spdlog absl::strings absl::str_format OpenSSL::Crypto Threads::Threads)
 target_compile_definitions(ogskel_server_lib PRIVATE OGSKEL_VERSION="${PROJECT_VERSION}")

@@ -61,6 +61,8 @@ ABSL_FLAG(double, drain_seconds, Seconds(ServerOptions{}.drain),
           "cancelled");
 ABSL_FLAG(std::string, metrics_address, ServerOptions{}.metrics_address,
           "host:port of the Prometheus /metrics endpoint (e.g. 0.0.0.0:9090); empty = off");
+ABSL_FLAG(bool, reflection, ServerOptions{}.reflection,
+          "serve gRPC server reflection (grpcurl); with --auth-token-file it needs the token");
 ABSL_FLAG(std::string, tls_cert, ServerOptions{}.tls_cert_file,
           "PEM certificate chain of the server; with --tls-key enables TLS");
 ABSL_FLAG(std::string, tls_key, ServerOptions{}.tls_key_file,
@@ -89,6 +91,7 @@ constexpr const char* kFlagNames[] = {
     "max_connection_age_grace",
     "drain_seconds",
     "metrics_address",
+    "reflection",
     "tls_cert",
     "tls_key",
     "tls_client_ca",
@@ -196,6 +199,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   options.metrics_address = absl::GetFlag(FLAGS_metrics_address);
+  options.reflection = absl::GetFlag(FLAGS_reflection);
   options.tls_cert_file = absl::GetFlag(FLAGS_tls_cert);
   options.tls_key_file = absl::GetFlag(FLAGS_tls_key);
   options.tls_client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);

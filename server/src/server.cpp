@@ -10,13 +10,13 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "auth.h"
-#include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/grpcpp.h"
 #include "grpcpp/health_check_service_interface.h"
 #include "logging.h"
 #include "metrics.h"
 #include "job_limits.h"
 #include "listen_address.h"
+#include "reflection.h"
 #include "service.h"
 #include "worker_pool.h"
 
@@ -99,7 +99,12 @@ class Server::Impl {
                                   : std::max(1u, std::thread::hardware_concurrency()),
               options.queue_depth),
         budget_(options.memory_budget_bytes),
-        service_(options, &pool_, &budget_, &metrics_) {}
+        service_(options, &pool_, &budget_, &metrics_),
+        reflection_({"ogskel.v1.Skeletonizer", "grpc.health.v1.Health",
+                     "grpc.reflection.v1alpha.ServerReflection"},
+                    [this](grpc::CallbackServerContext* context, const char* method) {
+                      return service_.Authenticate(context, method);
+                    }) {}
 
   // The endpoint's sampler reads pool_, budget_ and service_: stop it first.
   ~Impl() { metrics_.StopServing(); }
@@ -131,12 +136,12 @@ class Server::Impl {
     }
     if (auth) service_.RequireToken(std::move(*auth));
     grpc::EnableDefaultHealthCheckService(true);
-    grpc::reflection::InitProtoReflectionServerBuilderPlugin();
     grpc::ServerBuilder builder;
     builder.AddListeningPort(options_.address, credentials, &port_);
     builder.SetMaxReceiveMessageSize(static_cast<int>(options_.max_message_bytes));
     AddConnectionArguments(&builder);
     builder.RegisterService(&service_);
+    if (options_.reflection) builder.RegisterService(&reflection_);
     server_ = builder.BuildAndStart();
     if (server_ == nullptr || port_ == 0) {
       metrics_.StopServing();
@@ -163,6 +168,7 @@ class Server::Impl {
         .Num("max_uploads_per_peer", static_cast<std::uint64_t>(options_.max_uploads_per_peer))
         .Num("connection_idle_timeout_s", Seconds(options_.connection_idle_timeout))
         .Num("max_connection_age_s", Seconds(options_.max_connection_age))
+        .Bool("reflection", options_.reflection)
         // Whether, never with what: no file content goes to the log.
         .Bool("tls", use_tls)
         .Bool("mtls", mtls)
@@ -255,6 +261,7 @@ class Server::Impl {
   MemoryBudget budget_;
   Metrics metrics_;
   SkeletonizerService service_;
+  ReflectionService reflection_;
   int port_ = 0;
   std::mutex shutdown_mu_;
   std::unique_ptr<grpc::Server> server_;

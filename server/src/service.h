@@ -40,11 +40,16 @@ class SkeletonizerService final : public v1::Skeletonizer::CallbackService {
                                           const v1::GetServerInfoRequest* request,
                                           v1::ServerInfo* response) override;
 
-  // RequireToken makes every call of the service (not health, not
-  // reflection) carry `authorization: Bearer <token>`; without it, or with a
-  // wrong one, the call ends at once with UNAUTHENTICATED, before any of its
-  // upload is read. Call before the server starts.
+  // RequireToken makes every call of the service (not health) carry
+  // `authorization: Bearer <token>`; without it, or with a wrong one, the
+  // call ends at once with UNAUTHENTICATED, before any of its upload is read.
+  // Call before the server starts.
   void RequireToken(BearerAuth auth) { auth_.emplace(std::move(auth)); }
+
+  // Authenticate checks the call's token (OK when none is required) and logs
+  // a refusal, rate-limited: the peer and the reason, never the header. For
+  // the reflection service too.
+  absl::Status Authenticate(grpc::CallbackServerContext* context, const char* method) const;
 
   // BeginDrain tells the service that the server drains until `deadline`:
   // calls gRPC cancels from then on were cut by the drain (their clients get
@@ -68,9 +73,6 @@ class SkeletonizerService final : public v1::Skeletonizer::CallbackService {
   void CallDone();
 
  private:
-  // Authenticate checks the call's token (OK when none is required) and logs
-  // a refusal, rate-limited: the peer and the reason, never the header.
-  absl::Status Authenticate(grpc::CallbackServerContext* context, const char* method) const;
   // AcquireUploadSlot takes the peer's upload slot (--max-uploads-per-peer)
   // and logs a refusal, rate-limited.
   absl::StatusOr<PeerUploads::Slot> AcquireUploadSlot(grpc::CallbackServerContext* context,

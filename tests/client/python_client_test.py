@@ -18,6 +18,7 @@ import struct
 import subprocess
 import sys
 import tempfile
+import threading
 import unittest
 
 try:
@@ -174,6 +175,67 @@ class PythonClientTest(unittest.TestCase):
     def test_zz_sigterm_exits_zero(self):  # last (unittest sorts by name)
         self.server.send_signal(signal.SIGTERM)
         self.assertEqual(self.server.wait(timeout=120), 0)
+
+
+class PythonTokenTest(unittest.TestCase):
+    """A server with a bearer token: reflection needs it too (health does not)."""
+
+    TOKEN = "py-T0ken.for.reflection"
+
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.mkdtemp(prefix="ogskel_py_token_")
+        token_file = os.path.join(cls.dir, "token")
+        with open(token_file, "w") as f:
+            f.write(cls.TOKEN + "\n")
+        os.chmod(token_file, 0o600)
+        # Port 0 and the port from the JSON start line: no free-port race.
+        cls.server = subprocess.Popen(
+            [ARGS.server_bin, "--address=127.0.0.1:0", "--workers=1", "--log-format=json",
+             "--auth-token-file=" + token_file],
+            stderr=subprocess.PIPE, text=True)
+        port = None
+        for line in cls.server.stderr:
+            if '"event":"start"' in line:
+                port = int(line.split('"port":')[1].split(",")[0])
+                break
+        if port is None:
+            raise RuntimeError("the server did not start")
+        # Keep reading its log, so that a full pipe never blocks it.
+        threading.Thread(target=cls.server.stderr.read, daemon=True).start()
+        cls.channel = grpc.insecure_channel("127.0.0.1:%d" % port)
+        grpc.channel_ready_future(cls.channel).result(timeout=60)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.channel.close()
+        cls.server.kill()
+        cls.server.wait()
+        shutil.rmtree(cls.dir, ignore_errors=True)
+
+    def list_services(self, metadata):
+        from reflection.v1alpha import reflection_pb2, reflection_pb2_grpc
+        stub = reflection_pb2_grpc.ServerReflectionStub(self.channel)
+        responses = list(stub.ServerReflectionInfo(
+            iter([reflection_pb2.ServerReflectionRequest(list_services="*")]),
+            timeout=30, metadata=metadata))
+        return [s.name for r in responses for s in r.list_services_response.service]
+
+    def test_reflection_needs_the_token(self):
+        with self.assertRaises(grpc.RpcError) as e:
+            self.list_services(())
+        self.assertEqual(e.exception.code(), grpc.StatusCode.UNAUTHENTICATED)
+        with self.assertRaises(grpc.RpcError) as e:
+            self.list_services((("authorization", "Bearer wrong"),))
+        self.assertEqual(e.exception.code(), grpc.StatusCode.UNAUTHENTICATED)
+        names = self.list_services((("authorization", "Bearer " + self.TOKEN),))
+        self.assertIn("ogskel.v1.Skeletonizer", names)
+
+    def test_health_needs_no_token(self):
+        from health.v1 import health_pb2, health_pb2_grpc
+        r = health_pb2_grpc.HealthStub(self.channel).Check(
+            health_pb2.HealthCheckRequest(service=""), timeout=30)
+        self.assertEqual(r.status, health_pb2.HealthCheckResponse.SERVING)
 
 
 def main():

@@ -8,6 +8,7 @@ if(TARGET ogskel_server_lib)
     SOURCES server_test.cpp upload_limits_test.cpp codes_test.cpp connection_test.cpp
             metrics_test.cpp security_test.cpp logging_test.cpp
     LIBS ogskel_server_lib ogskel_proto_convert ogskel_proto ogskel_health_proto
+         ogskel_reflection_proto
          ogskel_synthetic ogskel_core gRPC::grpc++ Threads::Threads)
   target_include_directories(server_tests PRIVATE ${PROJECT_SOURCE_DIR}/server/src)
 endif()

@@ -21,6 +21,7 @@
 
 #include "auth.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
 #include "ogskel/server/server.h"
 #include "ogskel/synthetic/shapes.h"
@@ -206,6 +207,27 @@ class SecureServerTest : public ::testing::Test {
     return s;
   }
 
+  // ListServices asks the reflection service for the services it knows.
+  static grpc::Status ListServices(const std::shared_ptr<grpc::Channel>& channel,
+                                   const std::string& authorization,
+                                   std::vector<std::string>* names = nullptr) {
+    namespace r = grpc::reflection::v1alpha;
+    grpc::ClientContext ctx;
+    Prepare(&ctx, authorization);
+    auto stream = r::ServerReflection::NewStub(channel)->ServerReflectionInfo(&ctx);
+    r::ServerReflectionRequest request;
+    request.set_list_services("*");
+    stream->Write(request);
+    stream->WritesDone();
+    r::ServerReflectionResponse response;
+    while (stream->Read(&response)) {
+      for (const auto& service : response.list_services_response().service()) {
+        if (names != nullptr) names->push_back(service.name());
+      }
+    }
+    return stream->Finish();
+  }
+
   // Skeletonize uploads a small tube through the client-streaming method.
   grpc::Status Skeletonize(const std::shared_ptr<grpc::Channel>& channel,
                            const std::string& authorization = "") const {
@@ -327,6 +349,64 @@ TEST_F(SecureServerTest, RefusedCallsAreAnsweredBeforeTheUploadEnds) {
     EXPECT_EQ(s.error_message(), "missing bearer token");
   }
   EXPECT_EQ(gate_.Jobs(), 0);
+}
+
+TEST_F(SecureServerTest, ReflectionNeedsTheTokenWhenTheServiceDoes) {
+  ServerOptions options;
+  options.auth_token_file = WriteFile(dir_ / "token", std::string(kToken) + "\n");
+  StartServer(options);
+  grpc::Status s = ListServices(Plain(), "");
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::UNAUTHENTICATED) << s.error_message();
+  EXPECT_EQ(s.error_message(), "missing bearer token");
+  s = ListServices(Plain(), std::string("Bearer ") + kWrongToken);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::UNAUTHENTICATED) << s.error_message();
+  std::vector<std::string> names;
+  s = ListServices(Plain(), std::string("Bearer ") + kToken, &names);
+  EXPECT_TRUE(s.ok()) << s.error_message();
+  EXPECT_THAT(names, ::testing::Contains("ogskel.v1.Skeletonizer"));
+  EXPECT_TRUE(Health(Plain()).ok());  // probes still need no token
+}
+
+TEST_F(SecureServerTest, ReflectionCanBeTurnedOff) {
+  ServerOptions options;
+  options.reflection = false;
+  StartServer(options);
+  EXPECT_EQ(ListServices(Plain(), "").error_code(), grpc::StatusCode::UNIMPLEMENTED);
+  EXPECT_TRUE(Info(Plain()).ok());
+}
+
+TEST_F(SecureServerTest, ReflectionDescribesTheServices) {
+  namespace r = grpc::reflection::v1alpha;
+  StartServer({});
+  std::vector<std::string> names;
+  ASSERT_TRUE(ListServices(Plain(), "", &names).ok());
+  EXPECT_THAT(names, ::testing::UnorderedElementsAre("ogskel.v1.Skeletonizer",
+                                                     "grpc.health.v1.Health",
+                                                     "grpc.reflection.v1alpha.ServerReflection"));
+  // What grpcurl asks next: the file of a symbol (and the files it
+  // imports), then an unknown one.
+  grpc::ClientContext ctx;
+  Prepare(&ctx, "");
+  auto stream = r::ServerReflection::NewStub(Plain())->ServerReflectionInfo(&ctx);
+  r::ServerReflectionRequest request;
+  request.set_file_containing_symbol("ogskel.v1.Skeletonizer.Skeletonize");
+  ASSERT_TRUE(stream->Write(request));
+  r::ServerReflectionResponse response;
+  ASSERT_TRUE(stream->Read(&response));
+  EXPECT_EQ(response.original_request().file_containing_symbol(),
+            "ogskel.v1.Skeletonizer.Skeletonize");
+  ASSERT_GE(response.file_descriptor_response().file_descriptor_proto_size(), 1);
+  google::protobuf::FileDescriptorProto file;
+  ASSERT_TRUE(file.ParseFromString(response.file_descriptor_response().file_descriptor_proto(0)));
+  EXPECT_EQ(file.name(), "ogskel/v1/skeletonizer.proto");
+  EXPECT_EQ(file.package(), "ogskel.v1");
+  request.set_file_by_filename("no/such.proto");
+  ASSERT_TRUE(stream->Write(request));
+  ASSERT_TRUE(stream->Read(&response));
+  EXPECT_EQ(response.error_response().error_code(), grpc::StatusCode::NOT_FOUND);
+  stream->WritesDone();
+  EXPECT_FALSE(stream->Read(&response));
+  EXPECT_TRUE(stream->Finish().ok());
 }
 
 // ---- Bad files at start -----------------------------------------------------

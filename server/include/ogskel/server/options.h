@@ -76,8 +76,15 @@ struct ServerOptions {
 
   // Address of the Prometheus /metrics endpoint, host:port
   // [--metrics-address]; empty = no metrics endpoint. Port 0 picks a free
-  // port (see Server::metrics_port()).
+  // port (see Server::metrics_port()). Plain HTTP without authentication,
+  // also when TLS and a token are on: bind it to loopback or to an address
+  // only the cluster reaches.
   std::string metrics_address;
+  // Serve grpc.reflection.v1alpha.ServerReflection (for grpcurl and the
+  // like) [--reflection]. With a token (--auth-token-file) it needs the
+  // token too.
+  bool reflection = true;
+
   // TLS: PEM files of the server's certificate chain and private key
   // [--tls-cert, --tls-key]; both empty = plaintext. With a client CA bundle
   // [--tls-client-ca] clients must present a certificate it signed (mutual
@@ -88,8 +95,8 @@ struct ServerOptions {
   std::string tls_client_ca_file;
   // File holding the bearer token clients must send as
   // `authorization: Bearer <token>` [--auth-token-file]; empty = no token
-  // required. Health checks stay open. A regular file; warned about when
-  // other users can read it.
+  // required. Health checks stay open; reflection needs the token too. A
+  // regular file; warned about when other users can read it.
   std::string auth_token_file;
 
   // For tests: the computation run by the workers; null = ogskel::skeletonize.
