@@ -1,6 +1,6 @@
 # ogskel container image: ogskel-server (the gRPC service) and the ogskel CLI.
 #   docker build -t ogskel:0.1.0 .
-#   docker run --rm -p 50051:50051 -p 9090:9090 ogskel:0.1.0
+#   docker run --rm -p 50051:50051 -p 127.0.0.1:9090:9090 ogskel:0.1.0
 # Configuration is by OGSKEL_<FLAG> environment variables (ogskel-server --help).
 # deploy/README.md has compose and Kubernetes.
 
@@ -44,7 +44,9 @@ COPY --from=build /opt/ogskel/bin/ogskel-server /opt/ogskel/bin/ogskel /usr/loca
 
 # A numeric user, so Kubernetes' runAsNonRoot can check it without /etc/passwd.
 USER 10001:10001
-# 50051: gRPC (ogskel.v1.Skeletonizer, health, reflection); 9090: Prometheus /metrics.
+# 50051: gRPC (ogskel.v1.Skeletonizer, health, reflection); 9090: Prometheus /metrics,
+# plain HTTP without the token even with TLS on: publish it on loopback only, or keep it
+# cluster-internal (deploy/ does both).
 EXPOSE 50051 9090
 ENV OGSKEL_ADDRESS=0.0.0.0:50051 \
     OGSKEL_METRICS_ADDRESS=0.0.0.0:9090 \

@@ -4,7 +4,8 @@
 #   ogskel health --server localhost:<that port>
 #
 # Scaling: the service publishes its container ports on ephemeral host ports
-# (no fixed host port), so several replicas can run side by side:
+# (no fixed host port; metrics on 127.0.0.1 only), so several replicas can run
+# side by side:
 #   docker compose -f deploy/compose.yaml up -d --scale ogskel=3
 # Inside the compose network the name `ogskel` resolves to every replica, and the
 # ogskel client spreads calls round robin over all of them with
@@ -22,8 +23,10 @@ services:
       dockerfile: Dockerfile
     image: ogskel:0.1.0
     ports:
-      - "50051"   # gRPC
-      - "9090"    # Prometheus /metrics
+      - "50051"             # gRPC
+      # Prometheus /metrics: plain HTTP without the token, so on the host's
+      # loopback only (a Prometheus in this compose network reaches ogskel:9090).
+      - "127.0.0.1::9090"
     environment:
       OGSKEL_ADDRESS: "0.0.0.0:50051"
       OGSKEL_METRICS_ADDRESS: "0.0.0.0:9090"

@@ -10,7 +10,8 @@ if(OGSKEL_SANITIZE OR OGSKEL_TSAN OR NOT OGSKEL_BUILD_SERVICE)
 endif()
 
 find_program(OGSKEL_NODE node)
-set(deploy_tests dockerfile image_contents entrypoint compose k8s_files k8s_rendered tls_overlay)
+set(deploy_tests dockerfile image_contents entrypoint compose k8s_files k8s_rendered tls_overlay
+                 make_secrets)
 foreach(name IN LISTS deploy_tests)
   if(OGSKEL_NODE)
     add_test(NAME deploy.${name}

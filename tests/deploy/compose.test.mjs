@@ -68,9 +68,10 @@ test("the service is built from the repository's Dockerfile", () => {
   assert.match(ogskel.image, /^ogskel:/);
 });
 
-test("gRPC and metrics ports are published without fixed host ports (so --scale works)", () => {
+test("gRPC and metrics ports are published without fixed host ports (so --scale works), metrics on loopback", () => {
   const ports = ogskel.ports.map(String);
-  assert.deepEqual([...ports].sort(), ["50051", "9090"]);
+  // /metrics is plain HTTP without the token: the host's loopback only.
+  assert.deepEqual([...ports].sort(), ["127.0.0.1::9090", "50051"]);
   assert.match(text, /--scale ogskel=\d/);
 });
 

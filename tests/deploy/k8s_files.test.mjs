@@ -6,7 +6,7 @@ import assert from "node:assert/strict";
 import fs from "node:fs";
 import path from "node:path";
 import { KUSTOMIZATIONS, assemble, modelErrors, parseYamlDocuments, workingCopy } from "./lib/k8s.mjs";
-import { defineChecks } from "./lib/k8s_checks.mjs";
+import { defineChecks, overlayKind } from "./lib/k8s_checks.mjs";
 import { repoRoot } from "./lib/tools.mjs";
 
 const k8s = path.join(repoRoot, "deploy/k8s");
@@ -41,5 +41,5 @@ test("the files check is live: a bad field type fails the schema", async () => {
 console.log("# deploy/k8s checked from its files (kubectl kustomize is the deploy.k8s_rendered test)");
 const copy = workingCopy();
 for (const name of KUSTOMIZATIONS) {
-  defineChecks(`${name} (files)`, () => assemble(path.join(copy, name)), { tls: name.includes("tls") });
+  defineChecks(`${name} (files)`, () => assemble(path.join(copy, name)), overlayKind(name));
 }

@@ -6,7 +6,7 @@ import test from "node:test";
 import assert from "node:assert/strict";
 import path from "node:path";
 import { KUSTOMIZATIONS, assemble, renderWithKubectl, workingCopy } from "./lib/k8s.mjs";
-import { defineChecks } from "./lib/k8s_checks.mjs";
+import { defineChecks, overlayKind } from "./lib/k8s_checks.mjs";
 import { which } from "./lib/tools.mjs";
 
 const kubectl = process.env.OGSKEL_KUBECTL ?? which("kubectl");
@@ -18,7 +18,7 @@ if (!kubectl) {
 console.log(`# rendering with ${kubectl} kustomize`);
 const copy = workingCopy();
 for (const name of KUSTOMIZATIONS) {
-  defineChecks(`${name} (kubectl)`, () => renderWithKubectl(kubectl, path.join(copy, name)), { tls: name.includes("tls") });
+  defineChecks(`${name} (kubectl)`, () => renderWithKubectl(kubectl, path.join(copy, name)), overlayKind(name));
 }
 
 // The file assembly that deploy.k8s_files checks (where kubectl is absent) must

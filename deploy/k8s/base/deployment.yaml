@@ -8,8 +8,8 @@ metadata:
     app.kubernetes.io/part-of: ogskel
     app.kubernetes.io/version: "0.1.0"
 spec:
-  # The HorizontalPodAutoscaler (hpa.yaml) takes over from here.
-  replicas: 2
+  # No `replicas`: the HorizontalPodAutoscaler (hpa.yaml, 2 .. 10) owns the
+  # scale. A replicas field here would reset it on every `kubectl apply`.
   revisionHistoryLimit: 5
   selector:
     matchLabels:
@@ -31,11 +31,13 @@ spec:
         prometheus.io/port: "9090"
         prometheus.io/path: /metrics
     spec:
-      # SIGTERM starts the drain: health goes NOT_SERVING (readiness fails, the
-      # pod leaves the Services), new calls are refused and running and queued
-      # jobs get OGSKEL_DRAIN_SECONDS (30) to finish. The kubelet waits this long
-      # before SIGKILL: the drain plus 10 s for the endpoint update and the exit.
-      terminationGracePeriodSeconds: 40
+      # On deletion the pod leaves the Services' endpoints while the preStop
+      # hook (below, 5 s) keeps the server serving, so clients stop choosing
+      # it before it refuses calls. Then SIGTERM starts the drain: health goes
+      # NOT_SERVING, new calls are refused and running and queued jobs get
+      # OGSKEL_DRAIN_SECONDS (30) to finish. The kubelet waits this long, from
+      # the preStop on, before SIGKILL: 5 + 30 + 10 s for the exit.
+      terminationGracePeriodSeconds: 45
       automountServiceAccountToken: false
       # No <SERVICE>_PORT... variables: the Service is named ogskel, and those
       # would look like the server's own OGSKEL_* settings.
@@ -54,6 +56,10 @@ spec:
           envFrom:
             - configMapRef:
                 name: ogskel-config
+          lifecycle:
+            preStop:
+              exec:
+                command: ["sleep", "5"]
           ports:
             - name: grpc
               containerPort: 50051

@@ -24,6 +24,8 @@ configMapGenerator:
         app.kubernetes.io/part-of: ogskel
     literals:
       - OGSKEL_ADDRESS=0.0.0.0:50051
+      # Plain HTTP, no token: only the ClusterIP Service (cluster-internal)
+      # carries this port, never the external one (overlays/external).
       - OGSKEL_METRICS_ADDRESS=0.0.0.0:9090
       # Workers = the CPU limit of the container (deployment.yaml); 0 would mean
       # every core of the node.
@@ -34,7 +36,15 @@ configMapGenerator:
       # 256 MiB of buffered points (12 bytes each). A job peaks at about 40 bytes
       # per point at the default K, so the memory limit is >= budget * 40/12 + 128 MiB.
       - OGSKEL_MEMORY_BUDGET_BYTES=268435456
-      # terminationGracePeriodSeconds (deployment.yaml) must exceed this.
+      # terminationGracePeriodSeconds (deployment.yaml) must exceed this plus
+      # the preStop delay.
       - OGSKEL_DRAIN_SECONDS=30
+      # Connections are closed after 5 min (calls on them get 10 min to
+      # finish), so clients of ogskel-headless re-resolve and reach the pods
+      # the HPA added; idle ones after 1 min; an upload silent for 30 s ends.
+      - OGSKEL_MAX_CONNECTION_AGE=300
+      - OGSKEL_MAX_CONNECTION_AGE_GRACE=600
+      - OGSKEL_CONNECTION_IDLE_TIMEOUT=60
+      - OGSKEL_UPLOAD_IDLE_TIMEOUT=30
       - OGSKEL_LOG_FORMAT=json
       - OGSKEL_LOG_LEVEL=info

@@ -12,7 +12,7 @@ import { loadTool, repoRoot, requireTool, run } from "./tools.mjs";
 const YAML = await loadTool("yaml");
 requireTool("kubernetes-models");
 
-export const KUSTOMIZATIONS = ["base", "overlays/tls"];
+export const KUSTOMIZATIONS = ["base", "overlays/tls", "overlays/external"];
 
 // YAML 1.1 as kustomize reads it (0440 is octal there).
 export function parseYamlDocuments(text, file) {
@@ -35,7 +35,10 @@ export function workingCopy() {
     recursive: true,
     filter: (src) => !src.includes(`${path.sep}secrets`),
   });
-  const r = run("bash", [path.join(dir, "overlays/tls/make-secrets.sh"), "ogskel-test"]);
+  // The CA's key goes outside the copy (make-secrets.sh never writes it
+  // beside the manifests), into a folder of the test's own.
+  const r = run("bash", [path.join(dir, "overlays/tls/make-secrets.sh"), "ogskel-test", "ogskel.example.com"],
+                { env: { ...process.env, OGSKEL_CA_DIR: fs.mkdtempSync(path.join(os.tmpdir(), "ogskel-ca-")) } });
   if (r.status !== 0) throw new Error(`make-secrets.sh failed: ${r.stderr}`);
   return dir;
 }

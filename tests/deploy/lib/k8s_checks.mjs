@@ -48,9 +48,26 @@ function probeArgv(probe) {
   return probe?.exec?.command ?? null;
 }
 
+// overlayKind says what a kustomization of KUSTOMIZATIONS is: with TLS (and
+// the token), and exposed outside the cluster.
+export function overlayKind(name) {
+  return { tls: name !== "base", external: name === "overlays/external" };
+}
+
+// seconds reads a duration setting of the ConfigMap (a number of seconds),
+// or the server's own default when the ConfigMap leaves it out.
+function seconds(config, name) {
+  if (config[name] !== undefined) return Number(config[name]);
+  const help = run(server, ["--helpfull"]);
+  const flag = name.replace(/^OGSKEL_/, "").toLowerCase();
+  const m = (help.stdout + help.stderr).match(new RegExp(`--${flag} \\(.*?\\); default: ([0-9.]+)`, "s"));
+  assert.ok(m, `no default for --${flag} in ogskel-server --helpfull`);
+  return Number(m[1]);
+}
+
 // defineChecks registers the tests for one kustomization; objectsOf() is called
 // once, inside the first test, so a failure to render is a test failure.
-export function defineChecks(label, objectsOf, { tls }) {
+export function defineChecks(label, objectsOf, { tls, external = false }) {
   let cached;
   const objects = () => (cached ??= objectsOf());
 
@@ -68,6 +85,7 @@ export function defineChecks(label, objectsOf, { tls }) {
     const kinds = objects().map((o) => o.kind).sort();
     const expected = ["ConfigMap", "Deployment", "HorizontalPodAutoscaler", "PodDisruptionBudget", "Service", "Service"];
     if (tls) expected.push("Secret", "Secret");
+    if (external) expected.push("Service");
     assert.deepEqual(kinds, expected.sort());
   });
 
@@ -81,7 +99,6 @@ export function defineChecks(label, objectsOf, { tls }) {
   test(`${label}: the Deployment selects its own pods and runs the project's image`, () => {
     const { deployment, pod, container } = parts(objects());
     assert.ok(selects(deployment.spec.selector.matchLabels, pod.metadata.labels));
-    assert.ok(deployment.spec.replicas >= 2);
     const version = readRepoFile("CMakeLists.txt").match(/project\(ogskel VERSION (\S+)/)[1];
     assert.equal(container.image, `ogskel:${version}`);
   });
@@ -140,12 +157,28 @@ export function defineChecks(label, objectsOf, { tls }) {
     }
   });
 
-  test(`${label}: terminationGracePeriodSeconds exceeds OGSKEL_DRAIN_SECONDS`, () => {
-    const { pod, config } = parts(objects());
+  test(`${label}: a preStop delay, then the drain, within terminationGracePeriodSeconds`, () => {
+    const { pod, container, config } = parts(objects());
     const drain = Number(config.OGSKEL_DRAIN_SECONDS);
     assert.ok(drain > 0, "set OGSKEL_DRAIN_SECONDS in the ConfigMap");
-    assert.ok(pod.spec.terminationGracePeriodSeconds > drain,
-              `terminationGracePeriodSeconds ${pod.spec.terminationGracePeriodSeconds} <= drain ${drain}`);
+    // While the endpoints update, the pod keeps serving: without the delay
+    // SIGTERM comes at once and clients still sent there get UNAVAILABLE.
+    const preStop = container.lifecycle?.preStop?.exec?.command;
+    assert.ok(preStop, "no preStop exec hook");
+    assert.equal(preStop[0], "sleep", `preStop is ${preStop}`);
+    const delay = Number(preStop[1]);
+    assert.ok(delay >= 2 && delay <= 15, `preStop sleeps ${preStop[1]} s`);
+    assert.ok(pod.spec.terminationGracePeriodSeconds > delay + drain,
+              `terminationGracePeriodSeconds ${pod.spec.terminationGracePeriodSeconds} <= ${delay} + ${drain}`);
+  });
+
+  test(`${label}: connections age out, so clients reach pods added later`, () => {
+    const { config } = parts(objects());
+    const age = seconds(config, "OGSKEL_MAX_CONNECTION_AGE");
+    const grace = seconds(config, "OGSKEL_MAX_CONNECTION_AGE_GRACE");
+    assert.ok(age > 0 && age <= 3600, `--max-connection-age ${age} s: long-lived clients never rebalance`);
+    assert.ok(grace > 0, "--max-connection-age-grace 0 would cut calls in flight");
+    assert.ok(seconds(config, "OGSKEL_UPLOAD_IDLE_TIMEOUT") > 0, "stalled uploads must end");
   });
 
   test(`${label}: non-root, read-only, no privileges, RuntimeDefault seccomp`, () => {
@@ -167,7 +200,7 @@ export function defineChecks(label, objectsOf, { tls }) {
     const { pod } = parts(objects());
     const services = objects().filter((o) => o.kind === "Service");
     const headless = services.filter((s) => s.spec.clusterIP === "None");
-    const clusterIP = services.filter((s) => s.spec.clusterIP !== "None");
+    const clusterIP = services.filter((s) => s.spec.clusterIP !== "None" && (s.spec.type ?? "ClusterIP") === "ClusterIP");
     assert.equal(headless.length, 1, "one headless Service (clusterIP: None)");
     assert.equal(clusterIP.length, 1, "one ClusterIP Service");
     assert.equal(headless[0].metadata.name, "ogskel-headless");
@@ -182,6 +215,14 @@ export function defineChecks(label, objectsOf, { tls }) {
     assert.ok(clusterIP[0].spec.ports.some((p) => p.name === "metrics" && p.port === METRICS_PORT));
   });
 
+  test(`${label}: /metrics (plain HTTP, no token) stays inside the cluster`, () => {
+    for (const s of objects().filter((o) => o.kind === "Service")) {
+      const type = s.spec.type ?? "ClusterIP";
+      if (type === "ClusterIP") continue;
+      assert.deepEqual(s.spec.ports.map((p) => p.name), ["grpc"], `${s.metadata.name} (${type}) exposes more than gRPC`);
+    }
+  });
+
   test(`${label}: the HPA scales the Deployment on CPU, and the PDB covers its pods`, () => {
     const { deployment, pod } = parts(objects());
     const hpa = only(objects(), "HorizontalPodAutoscaler");
@@ -192,7 +233,9 @@ export function defineChecks(label, objectsOf, { tls }) {
     assert.ok(selects(pdb.spec.selector.matchLabels, pod.metadata.labels), "PDB selects no pod");
     assert.equal(pdb.spec.minAvailable, 1);
     // Else the PDB would block every voluntary eviction.
-    assert.ok(hpa.spec.minReplicas > pdb.spec.minAvailable && deployment.spec.replicas > pdb.spec.minAvailable);
+    assert.ok(hpa.spec.minReplicas > pdb.spec.minAvailable);
+    // The HPA owns the scale: a replicas field would reset it on each apply.
+    assert.equal(deployment.spec.replicas, undefined, "the Deployment sets replicas while an HPA scales it");
     // CPU utilization is measured against the request: there must be one.
     assert.ok(pod.spec.containers[0].resources.requests.cpu);
   });
@@ -246,6 +289,17 @@ export function defineChecks(label, objectsOf, { tls }) {
       assert.equal(tlsSecret.type, "kubernetes.io/tls");
       const token = Buffer.from(mounted.get(config.OGSKEL_AUTH_TOKEN_FILE)[0].data.token, "base64").toString();
       assert.match(token, /^[0-9a-f]{64}$/, "make-secrets.sh's token: 32 random bytes in hex");
+    });
+  }
+
+  if (external) {
+    test(`${label}: a LoadBalancer Service for clients outside, to the gRPC port, with TLS on`, () => {
+      const { pod, config } = parts(objects());
+      const lb = only(objects(), "Service", (o) => o.spec.type === "LoadBalancer");
+      assert.ok(selects(lb.spec.selector, pod.metadata.labels), "the LoadBalancer selects no pod");
+      assert.deepEqual(lb.spec.ports.map((p) => [p.name, p.port, p.targetPort]), [["grpc", GRPC_PORT, "grpc"]]);
+      assert.equal(lb.spec.externalTrafficPolicy, "Local", "keep the clients' addresses (per-peer limit)");
+      assert.ok(config.OGSKEL_TLS_CERT && config.OGSKEL_AUTH_TOKEN_FILE, "exposed without TLS and the token");
     });
   }
 }
