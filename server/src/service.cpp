@@ -68,9 +68,9 @@ class CallCore {
   // false when the call was finished while the message was applied.
   // ApplyFailed: the message was refused, the caller ends the upload.
   bool EndApply() {
-    if (!Transition(Upload::kApplying, Upload::kReceiving)) return false;
+    // Still kApplying, so nothing ends the watch while its progress is noted.
     watch_->Progress();
-    return true;
+    return Transition(Upload::kApplying, Upload::kReceiving);
   }
   void ApplyFailed() { Transition(Upload::kApplying, Upload::kEnded); }
   // StreamEnded is called by the read reaction that got no message: false
