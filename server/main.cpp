@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <pthread.h>
+#include <sys/resource.h>
 
 #include "absl/flags/flag.h"
 #include "absl/flags/parse.h"
@@ -130,6 +131,23 @@ bool MillisecondsFlag(const char* flag, double seconds, std::chrono::millisecond
   return true;
 }
 
+// RaiseOpenFileLimit lifts the soft limit on open files to the hard one.
+// Every connection is a file descriptor, and gRPC 1.51 stops accepting
+// connections for good once accept() fails for want of one (EMFILE): a soft
+// limit of 1024, common outside containers, would let a thousand idle
+// connections take the server off the network.
+void RaiseOpenFileLimit() {
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) != 0 || limit.rlim_cur >= limit.rlim_max) return;
+  rlimit raised = limit;
+  raised.rlim_cur = limit.rlim_max;
+  // An unlimited hard limit is still capped by the kernel (fs.nr_open).
+  if (setrlimit(RLIMIT_NOFILE, &raised) != 0 && limit.rlim_max == RLIM_INFINITY) {
+    raised.rlim_cur = 1 << 20;
+    setrlimit(RLIMIT_NOFILE, &raised);
+  }
+}
+
 // DashesToUnderscores rewrites --queue-depth=3 as --queue_depth=3 (Abseil
 // flag names cannot hold dashes); values are left alone.
 std::vector<std::string> DashesToUnderscores(int argc, char** argv) {
@@ -204,6 +222,8 @@ int main(int argc, char** argv) {
   options.tls_key_file = absl::GetFlag(FLAGS_tls_key);
   options.tls_client_ca_file = absl::GetFlag(FLAGS_tls_client_ca);
   options.auth_token_file = absl::GetFlag(FLAGS_auth_token_file);
+
+  RaiseOpenFileLimit();
 
   // Block the shutdown signals in every thread (gRPC's and the workers
   // inherit the mask) and wait for them here.

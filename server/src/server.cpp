@@ -1,5 +1,7 @@
 #include "ogskel/server/server.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <climits>
 #include <mutex>
@@ -169,6 +171,7 @@ class Server::Impl {
         .Num("connection_idle_timeout_s", Seconds(options_.connection_idle_timeout))
         .Num("max_connection_age_s", Seconds(options_.max_connection_age))
         .Bool("reflection", options_.reflection)
+        .Num("max_open_files", MaxOpenFiles())
         // Whether, never with what: no file content goes to the log.
         .Bool("tls", use_tls)
         .Bool("mtls", mtls)
@@ -205,6 +208,14 @@ class Server::Impl {
   int metrics_port() const { return metrics_.port(); }
 
  private:
+  // MaxOpenFiles is the soft limit on file descriptors, which bounds the
+  // connections (ogskel-server raises it to the hard limit at start).
+  static std::uint64_t MaxOpenFiles() {
+    rlimit limit{};
+    if (getrlimit(RLIMIT_NOFILE, &limit) != 0) return 0;
+    return static_cast<std::uint64_t>(limit.rlim_cur);
+  }
+
   static double Seconds(std::chrono::milliseconds d) {
     return std::chrono::duration<double>(d).count();
   }

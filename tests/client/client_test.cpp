@@ -6,6 +6,7 @@
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <fcntl.h>
@@ -19,6 +20,7 @@
 #include <fstream>
 #include <functional>
 #include <future>
+#include <iterator>
 #include <limits>
 #include <mutex>
 #include <sstream>
@@ -693,6 +695,49 @@ TEST(ServerBinary, AFifoAsTokenFileIsRefusedAtOnceInsteadOfHangingTheStart) {
   EXPECT_TRUE(exited) << "the server hung reading " << fifo;
   EXPECT_THAT(server.Log(), HasSubstr("--auth-token-file " + fifo + ": not a regular file"));
   fs::remove_all(dir);
+}
+
+TEST(ServerBinary, ConnectionsPastASoftFileLimitDoNotStopItAccepting) {
+  // gRPC 1.51 stops accepting connections for good once accept() fails for
+  // want of a file descriptor (EMFILE), so the server lifts its soft limit to
+  // the hard one. Started here with a soft limit of 64 and 200 connections.
+  rlimit files{};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &files), 0);
+  if (files.rlim_max < 1024) GTEST_SKIP() << "hard limit on open files " << files.rlim_max;
+  ServerProcess server({"--workers=1"}, 64);
+  ASSERT_TRUE(server.WaitStarted()) << server.Log();
+  const std::vector<std::string> start = server.LogLines("start");
+  ASSERT_EQ(start.size(), 1u);
+  EXPECT_GT(std::atoll(testing_support::JsonField(start[0], "max_open_files").c_str()), 64);
+  std::vector<int> fds;
+  for (int i = 0; i < 200; ++i) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    ASSERT_GE(fd, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<std::uint16_t>(server.port()));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
+    fds.push_back(fd);
+  }
+  // Until the server has taken them all (its open files say so), bounded.
+  const std::string fd_dir = "/proc/" + std::to_string(server.pid()) + "/fd";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  auto open_files = [&] {
+    std::error_code ec;
+    return std::distance(fs::directory_iterator(fd_dir, ec), fs::directory_iterator());
+  };
+  while (open_files() < 200 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling /proc: no signal
+  }
+  for (int fd : fds) ::close(fd);
+  auto client = Client::Create(server.address());
+  ASSERT_TRUE(client.ok());
+  CallOptions call;
+  call.timeout = std::chrono::seconds(10);
+  auto health = (*client)->CheckHealth("", call);
+  ASSERT_TRUE(health.ok()) << health.status() << "\n" << server.Log();
+  EXPECT_EQ(*health, HealthStatus::kServing);
 }
 
 class CliRemote : public ::testing::Test {

@@ -8,10 +8,12 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -34,10 +36,11 @@ namespace ogskel::testing_support {
 // win; keep the level at info or below: WaitStarted reads the start line).
 // Construct it on the test's main thread: the child is killed when the
 // thread that forked it exits (PR_SET_PDEATHSIG), so a crashed test leaves
-// no server behind.
+// no server behind. `soft_open_files` > 0 starts it with that soft limit on
+// open files (RLIMIT_NOFILE; the hard limit stays).
 class ServerProcess {
  public:
-  explicit ServerProcess(std::vector<std::string> flags) {
+  explicit ServerProcess(std::vector<std::string> flags, rlim_t soft_open_files = 0) {
     static std::atomic<int> counter{0};
     log_path_ = std::filesystem::path(::testing::TempDir()) /
                 ("ogskel-server-" + std::to_string(::getpid()) + "-" +
@@ -51,11 +54,15 @@ class ServerProcess {
     const int fd = ::open(log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) return;
     const pid_t parent = ::getpid();
+    rlimit files{};
+    ::getrlimit(RLIMIT_NOFILE, &files);
+    if (soft_open_files > 0) files.rlim_cur = std::min(soft_open_files, files.rlim_max);
     pid_ = ::fork();
     if (pid_ == 0) {
       // Only async-signal-safe calls between fork and exec.
       ::prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (::getppid() != parent) ::_exit(127);
+      if (soft_open_files > 0) ::setrlimit(RLIMIT_NOFILE, &files);
       ::dup2(fd, STDOUT_FILENO);
       ::dup2(fd, STDERR_FILENO);
       ::execv(argv[0], argv.data());
