@@ -15,8 +15,7 @@ if(TARGET ogskel-server AND EXISTS /usr/bin/python3)
   add_test(NAME python_client_test
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/python_client_test.py
             --server-bin $<TARGET_FILE:ogskel-server>
-            --proto-root ${CMAKE_SOURCE_DIR}/proto
-            --test-protos ${CMAKE_CURRENT_SOURCE_DIR}/protos)
+            --proto-root ${CMAKE_SOURCE_DIR}/proto)
   set_tests_properties(python_client_test PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77)
 endif()
 

@@ -4,7 +4,7 @@ from skeletonizer.proto (python3 -m grpc_tools.protoc), the real server binary
 on a free port, a generated cloud streamed in chunks; health and reflection
 by raw calls (Debian's python3-grpcio has neither helper package).
 
-Usage: python_client_test.py --server-bin BIN --proto-root DIR --test-protos DIR
+Usage: python_client_test.py --server-bin BIN --proto-root DIR
 Exit 77 (ctest: skipped) when grpc or grpc_tools is not importable.
 """
 import argparse
@@ -41,15 +41,17 @@ def free_port():
 def generate_stubs(out):
     """Generates the Python modules of the three protos into `out`."""
     protos = os.path.join(out, "protos")
-    # health.proto's path would make a `grpc` module shadowing grpcio: copy it
-    # to health/v1/ (its package, and so the RPC path, stays grpc.health.v1).
-    os.makedirs(os.path.join(protos, "health", "v1"))
-    shutil.copy(os.path.join(ARGS.proto_root, "grpc", "health", "v1", "health.proto"),
-                os.path.join(protos, "health", "v1", "health.proto"))
+    # The paths of health.proto and reflection.proto would make a `grpc`
+    # module shadowing grpcio: copy them to health/v1/ and reflection/v1alpha/
+    # (their packages, and so the RPC paths, stay grpc.*).
+    for name, version in (("health", "v1"), ("reflection", "v1alpha")):
+        os.makedirs(os.path.join(protos, name, version))
+        shutil.copy(os.path.join(ARGS.proto_root, "grpc", name, version, name + ".proto"),
+                    os.path.join(protos, name, version, name + ".proto"))
     jobs = [
         (ARGS.proto_root, "ogskel/v1/skeletonizer.proto"),
         (protos, "health/v1/health.proto"),
-        (ARGS.test_protos, "reflection/v1alpha/reflection.proto"),
+        (protos, "reflection/v1alpha/reflection.proto"),
     ]
     for root, proto in jobs:
         cmd = [sys.executable, "-m", "grpc_tools.protoc", "-I" + root, "--python_out=" + out,
@@ -243,7 +245,6 @@ def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--server-bin", required=True)
     parser.add_argument("--proto-root", required=True)
-    parser.add_argument("--test-protos", required=True)
     ARGS, rest = parser.parse_known_args()
     with tempfile.TemporaryDirectory(prefix="ogskel_py_") as gen:
         generate_stubs(gen)
