@@ -106,6 +106,23 @@ class ClientTest : public ::testing::Test {
     EXPECT_GT(r->nodes.size(), 0u);
   }
 
+  // HoldTheOnlyWorker starts a server with one worker and no queue, runs
+  // `warm_up` quick jobs (so the server has run times for its retry hint;
+  // without any it hints 2 s), then holds the worker with a job until gate_
+  // is released: meanwhile every other job is refused (RESOURCE_EXHAUSTED).
+  // Returns the held job.
+  std::future<absl::StatusOr<Skeleton>> HoldTheOnlyWorker(int warm_up) {
+    ServerOptions options;
+    options.workers = 1;
+    options.queue_depth = 0;
+    Start(options);
+    for (int i = 0; i < warm_up; ++i) EXPECT_TRUE(client_->Skeletonize(View(small_), {}).ok());
+    gate_.block = 1;
+    auto held = client_->SkeletonizeAsync(View(small_), {});
+    gate_.WaitStarted(1);
+    return held;
+  }
+
   Gate gate_;
   std::unique_ptr<Server> server_;
   std::unique_ptr<Client> client_;
@@ -288,13 +305,7 @@ TEST_F(ClientTest, DeadlineExceeded) {
 }
 
 TEST_F(ClientTest, FullQueueIsResourceExhaustedWithoutRetriesAndSucceedsWithThem) {
-  ServerOptions options;
-  options.workers = 1;
-  options.queue_depth = 0;
-  Start(options);
-  gate_.block = 1;
-  auto held = client_->SkeletonizeAsync(View(small_), {});
-  gate_.WaitStarted(1);
+  auto held = HoldTheOnlyWorker(0);
 
   CallOptions once;
   once.retry.max_attempts = 1;
@@ -327,17 +338,10 @@ TEST_F(ClientTest, FullQueueIsResourceExhaustedWithoutRetriesAndSucceedsWithThem
 }
 
 TEST_F(ClientTest, PushbackFollowsTheServersRecentJobTimes) {
-  ServerOptions options;
-  options.workers = 1;
-  options.queue_depth = 0;
-  Start(options);
   // Jobs of a few milliseconds have finished: the server's hint is their
   // mean run time per admitted job and worker, at least 50 ms, and well
   // below both its no-history 2000 ms and this client's own backoff.
-  for (int i = 0; i < 3; ++i) ASSERT_TRUE(client_->Skeletonize(View(small_), {}).ok());
-  gate_.block = 1;
-  auto held = client_->SkeletonizeAsync(View(small_), {});
-  gate_.WaitStarted(1);
+  auto held = HoldTheOnlyWorker(3);
   std::mutex mu;
   std::vector<std::chrono::milliseconds> delays;
   CallOptions retry;
@@ -363,15 +367,8 @@ TEST_F(ClientTest, PushbackFollowsTheServersRecentJobTimes) {
 }
 
 TEST_F(ClientTest, RetriesGoOnUntilTheDeadlineWithTheDefaultOptions) {
-  ServerOptions options;
-  options.workers = 1;
-  options.queue_depth = 0;
-  Start(options);
   // Short jobs have finished, so the server's pushback hint is short.
-  for (int i = 0; i < 3; ++i) ASSERT_TRUE(client_->Skeletonize(View(small_), {}).ok());
-  gate_.block = 1;
-  auto held = client_->SkeletonizeAsync(View(small_), {});
-  gate_.WaitStarted(1);
+  auto held = HoldTheOnlyWorker(3);
   // The only worker is held, the queue holds nothing: every attempt is
   // refused until the worker is let go, which happens only after more
   // retries than a fixed count of attempts would make.
@@ -395,13 +392,7 @@ TEST_F(ClientTest, RetriesGoOnUntilTheDeadlineWithTheDefaultOptions) {
 }
 
 TEST_F(ClientTest, RetriesStopAtTheDeadline) {
-  ServerOptions options;
-  options.workers = 1;
-  options.queue_depth = 0;
-  Start(options);
-  gate_.block = 1;
-  auto held = client_->SkeletonizeAsync(View(small_), {});
-  gate_.WaitStarted(1);
+  auto held = HoldTheOnlyWorker(0);
   CallOptions call;  // no limit on attempts but the deadline
   // Below the 2 s pushback the server sends while no job has finished.
   call.timeout = std::chrono::milliseconds(1000);
