@@ -499,8 +499,13 @@ class StreamReactor final
   }
 
   // On a worker thread (or where the job was dropped). The step is decided
-  // under mu_ and taken last: once it is, a write completing on a gRPC
-  // thread may finish the call, and OnDone delete the reactor.
+  // under mu_ and taken last. With nothing to do here (a write in flight),
+  // the reactor may be gone as soon as mu_ is released: that write's
+  // OnWriteDone, on a gRPC thread, now sees the job done and may finish the
+  // call (OnDone deletes the reactor), so not even a member function is
+  // called then. With a write or the finish to start, the reactor lives until
+  // it is started: no one else finishes a call with a write in flight, or one
+  // that is kFinished.
   void OnJobDone(absl::StatusOr<Skeleton> result) {
     std::optional<SkeletonizeEvent> event;
     if (result.ok()) {
@@ -526,10 +531,13 @@ class StreamReactor final
         step = NextStepLocked(&finish_with);
       }
     }
+    if (step == Step::kNone) return;
     TakeStep(step, finish_with);
   }
 
   // Pump starts the next write, or finishes the call when all is written.
+  // From a reaction, or from the worker while the job runs (the call cannot
+  // finish before the job has).
   void Pump() {
     absl::Status finish_with;
     Step step;

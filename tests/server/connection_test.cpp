@@ -14,6 +14,7 @@
 #include <chrono>
 #include <future>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -137,7 +138,7 @@ TEST_F(ConnectionTest, AConnectionWithoutCallsIsClosedAfterTheIdleTimeout) {
 
 TEST_F(ConnectionTest, AConnectionPastItsMaximumAgeIsClosedAndItsCallStillFinishes) {
   ServerOptions options;
-  options.max_connection_age = std::chrono::milliseconds(300);
+  options.max_connection_age = std::chrono::seconds(1);
   options.max_connection_age_grace = std::chrono::seconds(120);
   options.workers = 1;
   options.skeletonize = gate_.Fn();
@@ -145,17 +146,38 @@ TEST_F(ConnectionTest, AConnectionPastItsMaximumAgeIsClosedAndItsCallStillFinish
   gate_.block = 1;
   auto channel = Connected();
   auto stub = v1::Skeletonizer::NewStub(channel);
-  auto running = std::async(std::launch::async, [&] {
-    grpc::ClientContext ctx;
-    SetDeadline(&ctx, std::chrono::seconds(120));
-    CallResult r;
-    auto writer = stub->Skeletonize(&ctx, &r.response);
-    for (const auto& m : Messages(small_, 500, OptionsMessage())) writer->Write(m);
-    writer->WritesDone();
-    r.status = writer->Finish();
-    return r;
-  });
-  gate_.WaitStarted(1);
+  // A call on the connection until the gate holds its job. One that the
+  // connection's GOAWAY overtakes before the server took it (a slow run:
+  // UNAVAILABLE, "GOAWAY received", as a client's retry would see it) is made
+  // again, on the channel's next connection.
+  std::future<CallResult> running;
+  for (int attempt = 0;; ++attempt) {
+    ASSERT_LT(attempt, 10) << "no call got to run before its connection aged";
+    std::promise<void> ended;
+    std::future<void> ended_signal = ended.get_future();
+    running = std::async(std::launch::async, [&, ended = std::move(ended)]() mutable {
+      grpc::ClientContext ctx;
+      SetDeadline(&ctx, std::chrono::seconds(120));
+      CallResult r;
+      auto writer = stub->Skeletonize(&ctx, &r.response);
+      for (const auto& m : Messages(small_, 500, OptionsMessage())) writer->Write(m);
+      writer->WritesDone();
+      r.status = writer->Finish();
+      ended.set_value();
+      return r;
+    });
+    // Either the gate holds the job or the call ended without it.
+    {
+      std::unique_lock<std::mutex> lock(gate_.mu);
+      while (gate_.started == 0 &&
+             ended_signal.wait_for(std::chrono::seconds(0)) != std::future_status::ready) {
+        gate_.cv.wait_for(lock, std::chrono::milliseconds(5));  // two signals: poll both
+      }
+      if (gate_.started > 0) break;
+    }
+    const CallResult r = running.get();
+    ASSERT_EQ(r.status.error_code(), grpc::UNAVAILABLE) << r.status.error_message();
+  }
   // The connection reaches its age while the job runs: GOAWAY, so the
   // channel is no longer READY for new calls...
   EXPECT_TRUE(channel->WaitForStateChange(GRPC_CHANNEL_READY, std::chrono::system_clock::now() +
