@@ -86,6 +86,10 @@ const char* SkeletonizeHelp() {
       "                             spread round-robin over the addresses)\n"
       "  --timeout S                with --server: deadline per input, seconds, retries\n"
       "                             included (default 600)\n"
+      "  --max-attempts N           with --server: attempts per input when the server is busy\n"
+      "                             or unreachable; 0 = until --timeout (default 0)\n"
+      "  --max-backoff S            with --server: longest wait between attempts, seconds,\n"
+      "                             unless the server asks for longer (default 2)\n"
       "  -h, --help                 show this help\n"
       "\n"
       "The skeletonizer's options (every field of ogskel::SkeletonizeOptions; the same\n"
@@ -107,7 +111,8 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
                                    {"input-format", 0, true}, {"max-points", 0, true},
                                    {"skip-existing", 0, false}, {"timings", 0, false},
                                    {"quiet", 'q', false},     {"server", 0, true},
-                                   {"jobs", 0, true},         {"timeout", 0, true}};
+                                   {"jobs", 0, true},         {"timeout", 0, true},
+                                   {"max-attempts", 0, true}, {"max-backoff", 0, true}};
   for (OptionSpec& spec : CoreOptionSpecs()) specs.push_back(std::move(spec));
   for (OptionSpec& spec : SecuritySpecs()) specs.push_back(std::move(spec));
   if (!ParseCommandLine(kCmd, specs, argv, &args, &code)) return code;
@@ -143,7 +148,8 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
   if (!timeout.ok()) return UsageError(kCmd, timeout.status());
   auto max_points = args.GetUint("max-points", kDefaultMaxPoints, 0, ~std::uint64_t{0});
   if (!max_points.ok()) return UsageError(kCmd, max_points.status());
-  if (!server && args.Has("timeout")) return UsageError(kCmd, "--timeout needs --server");
+  if (!server && (args.Has("timeout") || args.Has("max-attempts") || args.Has("max-backoff")))
+    return UsageError(kCmd, "--timeout, --max-attempts and --max-backoff need --server");
   if (!server && HasSecurityOption(args))
     return UsageError(kCmd, "--tls, --tls-* and --auth-token-file need --server");
 
@@ -227,6 +233,13 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
 
   if (server) {
 #ifdef OGSKEL_WITH_SERVICE
+    const RetryPolicy retry_defaults;
+    auto max_attempts = args.GetUint(
+        "max-attempts", static_cast<std::uint64_t>(retry_defaults.max_attempts), 0, 1'000'000);
+    if (!max_attempts.ok()) return UsageError(kCmd, max_attempts.status());
+    auto max_backoff = args.GetDouble(
+        "max-backoff", std::chrono::duration<double>(retry_defaults.max_backoff).count(), 0, 3600);
+    if (!max_backoff.ok()) return UsageError(kCmd, max_backoff.status());
     ClientOptions client_options;
     ApplySecurityOptions(args, &client_options);
     absl::StatusOr<std::unique_ptr<Client>> client = Client::Create(*server, client_options);
@@ -275,6 +288,8 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
       f.cloud = std::make_unique<io::PointCloud>(std::move(*cloud));
       CallOptions call;
       call.timeout = std::chrono::milliseconds(static_cast<long long>(*timeout * 1000));
+      call.retry.max_attempts = static_cast<int>(*max_attempts);
+      call.retry.max_backoff = std::chrono::milliseconds(static_cast<long long>(*max_backoff * 1000));
       call.client_job_id = fs::path(inputs[i]).filename().string();
       call.origin = f.cloud->origin;
       if (*jobs == 1 && terminal) {

@@ -1,19 +1,24 @@
 #include "ogskel/server/server.h"
 
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <climits>
 #include <mutex>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "auth.h"
-#include "grpcpp/ext/proto_server_reflection_plugin.h"
 #include "grpcpp/grpcpp.h"
 #include "grpcpp/health_check_service_interface.h"
 #include "logging.h"
 #include "metrics.h"
+#include "job_limits.h"
+#include "listen_address.h"
+#include "reflection.h"
 #include "service.h"
 #include "worker_pool.h"
 
@@ -29,8 +34,17 @@ absl::Status ConfigureLogging(const std::string& level, const std::string& forma
   return ConfigureLogger(level, format);
 }
 
+absl::Status ConfigureLogging(const LogOptions& options) {
+  return ConfigureLogger(options.level, options.format);
+}
+
 absl::Status ValidateServerOptions(const ServerOptions& o) {
-  if (o.address.empty()) return absl::InvalidArgumentError("--address must not be empty");
+  if (absl::Status s = ValidateListenAddress("--address", o.address); !s.ok()) return s;
+  if (!o.metrics_address.empty()) {
+    if (absl::Status s = ValidateListenAddress("--metrics-address", o.metrics_address); !s.ok()) {
+      return s;
+    }
+  }
   if (o.workers < 0 || o.workers > 1024) {
     return absl::InvalidArgumentError(
         absl::StrFormat("--workers=%d must be 0 (hardware cores) .. 1024", o.workers));
@@ -46,6 +60,24 @@ absl::Status ValidateServerOptions(const ServerOptions& o) {
   if (o.max_message_bytes < 1024 || o.max_message_bytes > static_cast<std::uint64_t>(INT_MAX)) {
     return absl::InvalidArgumentError(absl::StrFormat(
         "--max-message-bytes=%d must be 1024 .. %d", o.max_message_bytes, INT_MAX));
+  }
+  const std::pair<const char*, std::chrono::milliseconds> durations[] = {
+      {"--upload-idle-timeout", o.upload_idle_timeout},
+      {"--connection-idle-timeout", o.connection_idle_timeout},
+      {"--max-connection-age", o.max_connection_age},
+      {"--max-connection-age-grace", o.max_connection_age_grace},
+      {"--drain-seconds", o.drain},
+  };
+  for (const auto& [flag, d] : durations) {
+    // A day at most: gRPC takes its durations as int milliseconds.
+    if (d.count() < 0 || d > std::chrono::hours(24)) {
+      return absl::InvalidArgumentError(absl::StrFormat(
+          "%s=%g must be 0 .. 86400 seconds", flag, static_cast<double>(d.count()) / 1000));
+    }
+  }
+  if (o.max_uploads_per_peer < 0 || o.max_uploads_per_peer > 1'000'000) {
+    return absl::InvalidArgumentError(absl::StrFormat(
+        "--max-uploads-per-peer=%d must be 0 (no limit) .. 1000000", o.max_uploads_per_peer));
   }
   if (o.memory_budget_bytes < 12) {
     return absl::InvalidArgumentError(absl::StrFormat(
@@ -69,7 +101,12 @@ class Server::Impl {
                                   : std::max(1u, std::thread::hardware_concurrency()),
               options.queue_depth),
         budget_(options.memory_budget_bytes),
-        service_(options, &pool_, &budget_, &metrics_) {}
+        service_(options, &pool_, &budget_, &metrics_),
+        reflection_({"ogskel.v1.Skeletonizer", "grpc.health.v1.Health",
+                     "grpc.reflection.v1alpha.ServerReflection"},
+                    [this](grpc::CallbackServerContext* context, const char* method) {
+                      return service_.Authenticate(context, method);
+                    }) {}
 
   // The endpoint's sampler reads pool_, budget_ and service_: stop it first.
   ~Impl() { metrics_.StopServing(); }
@@ -81,6 +118,10 @@ class Server::Impl {
     const bool use_tls = tls.has_value();
     const bool mtls = use_tls && !tls->client_ca.empty();
     const bool use_auth = auth.has_value();
+    if (absl::Status s = CheckPortFree("--address", options_.address); !s.ok()) {
+      pool_.Shutdown();
+      return s;
+    }
     if (absl::Status s = StartMetrics(); !s.ok()) {
       pool_.Shutdown();
       return s;
@@ -97,17 +138,18 @@ class Server::Impl {
     }
     if (auth) service_.RequireToken(std::move(*auth));
     grpc::EnableDefaultHealthCheckService(true);
-    grpc::reflection::InitProtoReflectionServerBuilderPlugin();
     grpc::ServerBuilder builder;
     builder.AddListeningPort(options_.address, credentials, &port_);
     builder.SetMaxReceiveMessageSize(static_cast<int>(options_.max_message_bytes));
+    AddConnectionArguments(&builder);
     builder.RegisterService(&service_);
+    if (options_.reflection) builder.RegisterService(&reflection_);
     server_ = builder.BuildAndStart();
     if (server_ == nullptr || port_ == 0) {
       metrics_.StopServing();
       pool_.Shutdown();
-      return absl::UnavailableError(
-          absl::StrCat("cannot listen on --address=", options_.address));
+      return absl::UnavailableError(absl::StrCat(
+          "cannot listen on --address=", options_.address, " (is the port in use?)"));
     }
     if (auto* health = server_->GetHealthCheckService()) {
       // The whole server ("") and the service by name; both go NOT_SERVING
@@ -124,6 +166,12 @@ class Server::Impl {
         .Num("max_points", options_.max_points)
         .Num("max_message_bytes", options_.max_message_bytes)
         .Num("memory_budget_bytes", options_.memory_budget_bytes)
+        .Num("upload_idle_timeout_s", Seconds(options_.upload_idle_timeout))
+        .Num("max_uploads_per_peer", static_cast<std::uint64_t>(options_.max_uploads_per_peer))
+        .Num("connection_idle_timeout_s", Seconds(options_.connection_idle_timeout))
+        .Num("max_connection_age_s", Seconds(options_.max_connection_age))
+        .Bool("reflection", options_.reflection)
+        .Num("max_open_files", MaxOpenFiles())
         // Whether, never with what: no file content goes to the log.
         .Bool("tls", use_tls)
         .Bool("mtls", mtls)
@@ -140,21 +188,60 @@ class Server::Impl {
         .Num("running", static_cast<std::uint64_t>(pool_.running()));
     if (auto* health = server_->GetHealthCheckService()) health->SetServingStatus(false);
     // Refuses new calls at once; in-flight calls get until the deadline, then
-    // gRPC cancels them, which cancels their jobs (OnCancel).
-    server_->Shutdown(std::chrono::system_clock::now() + drain);
+    // gRPC cancels them (their clients get UNAVAILABLE), which cancels their
+    // jobs (OnCancel).
+    const auto deadline = std::chrono::system_clock::now() + drain;
+    service_.BeginDrain(deadline);
+    server_->Shutdown(deadline);
     service_.WaitForCalls();
     server_->Wait();
     pool_.Shutdown();
     server_.reset();
     metrics_.StopServing();
+    FlushSuppressedLogLines();
     LogLine(LogLevel::kInfo, "stopped");
   }
 
   int port() const { return port_; }
+  std::chrono::milliseconds drain() const { return options_.drain; }
   int workers() const { return pool_.workers(); }
   int metrics_port() const { return metrics_.port(); }
 
  private:
+  // MaxOpenFiles is the soft limit on file descriptors, which bounds the
+  // connections (ogskel-server raises it to the hard limit at start).
+  static std::uint64_t MaxOpenFiles() {
+    rlimit limit{};
+    if (getrlimit(RLIMIT_NOFILE, &limit) != 0) return 0;
+    return static_cast<std::uint64_t>(limit.rlim_cur);
+  }
+
+  static double Seconds(std::chrono::milliseconds d) {
+    return std::chrono::duration<double>(d).count();
+  }
+
+  // AddConnectionArguments bounds the connections: one listening socket per
+  // port (gRPC's SO_REUSEPORT would let a second server share it and take
+  // half the connections), idle ones and unfinished handshakes closed after
+  // --connection-idle-timeout, every one closed after --max-connection-age
+  // (calls on it get the grace to finish) so clients re-resolve and reach
+  // replicas started since.
+  void AddConnectionArguments(grpc::ServerBuilder* builder) const {
+    auto ms = [](std::chrono::milliseconds d) { return static_cast<int>(d.count()); };
+    builder->AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+    if (options_.connection_idle_timeout.count() > 0) {
+      builder->AddChannelArgument(GRPC_ARG_MAX_CONNECTION_IDLE_MS,
+                                  ms(options_.connection_idle_timeout));
+      builder->AddChannelArgument(GRPC_ARG_SERVER_HANDSHAKE_TIMEOUT_MS,
+                                  ms(options_.connection_idle_timeout));
+    }
+    if (options_.max_connection_age.count() > 0) {
+      builder->AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS, ms(options_.max_connection_age));
+      builder->AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS,
+                                  ms(options_.max_connection_age_grace));
+    }
+  }
+
   // StartMetrics serves /metrics when --metrics-address is set. The load
   // gauges read the same state as GetServerInfo, at scrape time.
   absl::Status StartMetrics() {
@@ -185,6 +272,7 @@ class Server::Impl {
   MemoryBudget budget_;
   Metrics metrics_;
   SkeletonizerService service_;
+  ReflectionService reflection_;
   int port_ = 0;
   std::mutex shutdown_mu_;
   std::unique_ptr<grpc::Server> server_;
@@ -218,5 +306,6 @@ int Server::port() const { return impl_->port(); }
 int Server::workers() const { return impl_->workers(); }
 int Server::metrics_port() const { return impl_->metrics_port(); }
 void Server::Shutdown(std::chrono::milliseconds drain) { impl_->Shutdown(drain); }
+void Server::Shutdown() { impl_->Shutdown(impl_->drain()); }
 
 }  // namespace ogskel::server

@@ -6,7 +6,10 @@
 #include <netinet/in.h>
 #include <signal.h>
 #include <sys/socket.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -15,7 +18,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <future>
+#include <iterator>
 #include <limits>
 #include <mutex>
 #include <sstream>
@@ -35,6 +40,8 @@
 #include "ogskel/core/skeletonize.h"
 #include "ogskel/server/server.h"
 #include "ogskel/synthetic/shapes.h"
+#include "grpcpp/grpcpp.h"
+#include "ogskel/v1/skeletonizer.grpc.pb.h"
 
 namespace ogskel {
 namespace {
@@ -99,17 +106,43 @@ class ClientTest : public ::testing::Test {
     EXPECT_GT(r->nodes.size(), 0u);
   }
 
+  // HoldTheOnlyWorker starts a server with one worker and no queue, runs
+  // `warm_up` quick jobs (so the server has run times for its retry hint;
+  // without any it hints 2 s), then holds the worker with a job until gate_
+  // is released: meanwhile every other job is refused (RESOURCE_EXHAUSTED).
+  // Returns the held job.
+  std::future<absl::StatusOr<Skeleton>> HoldTheOnlyWorker(int warm_up) {
+    ServerOptions options;
+    options.workers = 1;
+    options.queue_depth = 0;
+    Start(options);
+    for (int i = 0; i < warm_up; ++i) EXPECT_TRUE(client_->Skeletonize(View(small_), {}).ok());
+    gate_.block = 1;
+    auto held = client_->SkeletonizeAsync(View(small_), {});
+    gate_.WaitStarted(1);
+    return held;
+  }
+
   Gate gate_;
   std::unique_ptr<Server> server_;
   std::unique_ptr<Client> client_;
   const std::vector<float> small_ = Scan(synthetic::Shape::kTube, 2000, 7);
 };
 
-TEST_F(ClientTest, CreateRejectsBadOptions) {
+TEST_F(ClientTest, CreateAndCallsRejectBadOptions) {
   EXPECT_EQ(Client::Create("").status().code(), absl::StatusCode::kInvalidArgument);
-  ClientOptions o;
-  o.max_attempts = 0;
-  EXPECT_EQ(Client::Create("127.0.0.1:1", o).status().code(), absl::StatusCode::kInvalidArgument);
+  auto client = Client::Create("127.0.0.1:1");
+  ASSERT_TRUE(client.ok());
+  for (auto set : std::vector<std::function<void(RetryPolicy&)>>{
+           [](RetryPolicy& p) { p.max_attempts = -1; }, [](RetryPolicy& p) { p.jitter = 2; },
+           [](RetryPolicy& p) { p.backoff_multiplier = 0.5; },
+           [](RetryPolicy& p) { p.max_backoff = std::chrono::milliseconds(-1); }}) {
+    CallOptions call;
+    set(call.retry);
+    auto r = (*client)->Skeletonize(View(small_), {}, call);
+    EXPECT_EQ(r.status().code(), absl::StatusCode::kInvalidArgument) << r.status();
+    EXPECT_THAT(std::string(r.status().message()), HasSubstr("retry"));
+  }
 }
 
 TEST_F(ClientTest, ResultEqualsInProcess) {
@@ -255,7 +288,7 @@ TEST_F(ClientTest, CancelMidComputeFreesTheWorkerForTheNextJob) {
   // would refuse it otherwise) and runs.
   WaitMemoryFree();
   CallOptions once;
-  once.max_attempts = 1;
+  once.retry.max_attempts = 1;
   auto r = client_->Skeletonize(View(small_), {}, once);
   EXPECT_TRUE(r.ok()) << r.status();
 }
@@ -272,16 +305,10 @@ TEST_F(ClientTest, DeadlineExceeded) {
 }
 
 TEST_F(ClientTest, FullQueueIsResourceExhaustedWithoutRetriesAndSucceedsWithThem) {
-  ServerOptions options;
-  options.workers = 1;
-  options.queue_depth = 0;
-  Start(options);
-  gate_.block = 1;
-  auto held = client_->SkeletonizeAsync(View(small_), {});
-  gate_.WaitStarted(1);
+  auto held = HoldTheOnlyWorker(0);
 
   CallOptions once;
-  once.max_attempts = 1;
+  once.retry.max_attempts = 1;
   auto refused = client_->Skeletonize(View(small_), {}, once);
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted) << refused.status();
 
@@ -290,7 +317,7 @@ TEST_F(ClientTest, FullQueueIsResourceExhaustedWithoutRetriesAndSucceedsWithThem
   std::mutex mu;
   std::vector<std::pair<int, std::chrono::milliseconds>> retries;
   CallOptions retry;
-  retry.max_attempts = 5;
+  retry.retry.max_attempts = 5;
   retry.on_retry = [&](const absl::Status& s, int attempt, std::chrono::milliseconds delay) {
     EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
     {
@@ -311,27 +338,17 @@ TEST_F(ClientTest, FullQueueIsResourceExhaustedWithoutRetriesAndSucceedsWithThem
 }
 
 TEST_F(ClientTest, PushbackFollowsTheServersRecentJobTimes) {
-  ServerOptions options;
-  options.workers = 1;
-  options.queue_depth = 0;
-  Start(options);
   // Jobs of a few milliseconds have finished: the server's hint is their
   // mean run time per admitted job and worker, at least 50 ms, and well
   // below both its no-history 2000 ms and this client's own backoff.
-  for (int i = 0; i < 3; ++i) ASSERT_TRUE(client_->Skeletonize(View(small_), {}).ok());
-  gate_.block = 1;
-  auto held = client_->SkeletonizeAsync(View(small_), {});
-  gate_.WaitStarted(1);
-  ClientOptions slow_backoff;
-  slow_backoff.initial_backoff = std::chrono::milliseconds(5000);
-  slow_backoff.max_backoff = std::chrono::milliseconds(5000);
-  slow_backoff.jitter = 0;
-  auto client = Client::Create("127.0.0.1:" + std::to_string(server_->port()), slow_backoff);
-  ASSERT_TRUE(client.ok()) << client.status();
+  auto held = HoldTheOnlyWorker(3);
   std::mutex mu;
   std::vector<std::chrono::milliseconds> delays;
   CallOptions retry;
-  retry.max_attempts = 5;
+  retry.retry.max_attempts = 5;
+  retry.retry.initial_backoff = std::chrono::milliseconds(5000);
+  retry.retry.max_backoff = std::chrono::milliseconds(5000);
+  retry.retry.jitter = 0;
   retry.on_retry = [&](const absl::Status& s, int, std::chrono::milliseconds delay) {
     EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
     {
@@ -340,7 +357,7 @@ TEST_F(ClientTest, PushbackFollowsTheServersRecentJobTimes) {
     }
     gate_.Release();
   };
-  auto r = (*client)->Skeletonize(View(small_), {}, retry);
+  auto r = client_->Skeletonize(View(small_), {}, retry);
   EXPECT_TRUE(r.ok()) << r.status();
   std::lock_guard<std::mutex> lock(mu);
   ASSERT_GE(delays.size(), 1u);
@@ -349,16 +366,34 @@ TEST_F(ClientTest, PushbackFollowsTheServersRecentJobTimes) {
   EXPECT_TRUE(held.get().ok());
 }
 
+TEST_F(ClientTest, RetriesGoOnUntilTheDeadlineWithTheDefaultOptions) {
+  // Short jobs have finished, so the server's pushback hint is short.
+  auto held = HoldTheOnlyWorker(3);
+  // The only worker is held, the queue holds nothing: every attempt is
+  // refused until the worker is let go, which happens only after more
+  // retries than a fixed count of attempts would make.
+  constexpr int kRetriesBeforeRelease = 8;
+  std::mutex mu;
+  int retries = 0;
+  CallOptions call;  // defaults but a long deadline, as the CLI's --timeout
+  call.timeout = std::chrono::seconds(300);
+  call.on_retry = [&](const absl::Status& s, int, std::chrono::milliseconds) {
+    EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted);
+    std::lock_guard<std::mutex> lock(mu);
+    if (++retries == kRetriesBeforeRelease) gate_.Release();
+  };
+  auto r = client_->Skeletonize(View(small_), {}, call);
+  EXPECT_TRUE(r.ok()) << r.status();
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    EXPECT_GE(retries, kRetriesBeforeRelease);
+  }
+  EXPECT_TRUE(held.get().ok());
+}
+
 TEST_F(ClientTest, RetriesStopAtTheDeadline) {
-  ServerOptions options;
-  options.workers = 1;
-  options.queue_depth = 0;
-  Start(options);
-  gate_.block = 1;
-  auto held = client_->SkeletonizeAsync(View(small_), {});
-  gate_.WaitStarted(1);
-  CallOptions call;
-  call.max_attempts = 100;
+  auto held = HoldTheOnlyWorker(0);
+  CallOptions call;  // no limit on attempts but the deadline
   // Below the 2 s pushback the server sends while no job has finished.
   call.timeout = std::chrono::milliseconds(1000);
   int retries = 0;
@@ -370,24 +405,28 @@ TEST_F(ClientTest, RetriesStopAtTheDeadline) {
   EXPECT_TRUE(held.get().ok());
 }
 
-TEST_F(ClientTest, UnavailableIsRetriedWithBackoff) {
-  // Nothing listens on a port we bound and closed: UNAVAILABLE each attempt.
+// ClosedPort is a loopback port nothing listens on (bound, then closed):
+// every attempt to it is UNAVAILABLE.
+int ClosedPort() {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+  EXPECT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
   socklen_t len = sizeof addr;
   ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
   ::close(fd);
-  ClientOptions o;
-  o.initial_backoff = std::chrono::milliseconds(1);
-  o.max_backoff = std::chrono::milliseconds(4);
-  o.max_attempts = 3;
-  auto client = Client::Create("127.0.0.1:" + std::to_string(ntohs(addr.sin_port)), o);
+  return ntohs(addr.sin_port);
+}
+
+TEST_F(ClientTest, UnavailableIsRetriedWithBackoff) {
+  auto client = Client::Create("127.0.0.1:" + std::to_string(ClosedPort()));
   ASSERT_TRUE(client.ok());
   std::vector<int> attempts;
   CallOptions call;
+  call.retry.initial_backoff = std::chrono::milliseconds(1);
+  call.retry.max_backoff = std::chrono::milliseconds(4);
+  call.retry.max_attempts = 3;
   call.on_retry = [&](const absl::Status& s, int attempt, std::chrono::milliseconds delay) {
     EXPECT_EQ(s.code(), absl::StatusCode::kUnavailable);
     EXPECT_LE(delay, std::chrono::milliseconds(5));
@@ -398,6 +437,24 @@ TEST_F(ClientTest, UnavailableIsRetriedWithBackoff) {
   EXPECT_EQ(attempts, (std::vector<int>{1, 2}));
   auto health = (*client)->CheckHealth();
   EXPECT_EQ(health.status().code(), absl::StatusCode::kUnavailable);
+}
+
+TEST_F(ClientTest, WithoutALimitOnAttemptsRetriesGoOnAtTheCappedBackoffUntilTheDeadline) {
+  auto client = Client::Create("127.0.0.1:" + std::to_string(ClosedPort()));
+  ASSERT_TRUE(client.ok());
+  std::vector<std::chrono::milliseconds> delays;
+  CallOptions call;
+  call.timeout = std::chrono::milliseconds(500);
+  call.retry.initial_backoff = std::chrono::milliseconds(1);
+  call.retry.max_backoff = std::chrono::milliseconds(8);  // reached at the 4th retry
+  call.on_retry = [&](const absl::Status&, int, std::chrono::milliseconds delay) {
+    delays.push_back(delay);
+  };
+  auto r = (*client)->Skeletonize(View(small_), {}, call);
+  EXPECT_EQ(r.status().code(), absl::StatusCode::kUnavailable) << r.status();
+  // Far more than a count of 5, each within the cap (and its jitter).
+  EXPECT_GT(delays.size(), 10u);
+  for (std::chrono::milliseconds d : delays) EXPECT_LE(d, std::chrono::milliseconds(10));
 }
 
 TEST_F(ClientTest, SixteenConcurrentThreadsGetCorrectResults) {
@@ -511,7 +568,7 @@ TEST(ServerBinary, SigtermDrainsAnAcceptedJobAndExitsZero) {
   const std::vector<float> xyz = Scan(synthetic::Shape::kTree, 200000, 9);
   std::promise<void> accepted;
   CallOptions call;
-  call.max_attempts = 1;
+  call.retry.max_attempts = 1;
   call.timeout = std::chrono::seconds(300);
   call.on_accepted = [&](std::uint32_t, const std::string&) { accepted.set_value(); };
   auto f = (*client)->SkeletonizeAsync(View(xyz), {}, call);
@@ -549,6 +606,129 @@ TEST(ServerBinary, ClientDestroyedRightAfterItsCallsIsSafe) {
     client->reset();
   }
   EXPECT_TRUE(server.Alive());
+}
+
+TEST(ServerBinary, ARealJobBesideFiveStalledUploadsSucceedsWithTheClisDefaults) {
+  // Five uploads announce 17895697 points each (5 x 214.7 MB: the whole
+  // default 1 GiB budget) and then send nothing. The server's idle timeout
+  // (2 s here, to keep the test short) ends them; the CLI, with its default
+  // options, keeps retrying the refused job until then.
+  ServerProcess server({"--workers=1", "--upload-idle-timeout=2"});
+  ASSERT_TRUE(server.WaitStarted()) << server.Log();
+  auto client = Client::Create(server.address());
+  ASSERT_TRUE(client.ok());
+  ASSERT_TRUE(server.WaitServing(client->get()));
+  auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+  auto stub = v1::Skeletonizer::NewStub(channel);
+  constexpr std::uint64_t kAnnounced = 17895697;
+  struct Stalled {
+    grpc::ClientContext ctx;
+    v1::SkeletonizeResponse response;
+    std::unique_ptr<grpc::ClientWriter<v1::SkeletonizeRequest>> writer;
+  };
+  std::vector<std::unique_ptr<Stalled>> stalled;
+  for (int i = 0; i < 5; ++i) {
+    auto s = std::make_unique<Stalled>();
+    s->ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(120));
+    s->writer = stub->Skeletonize(&s->ctx, &s->response);
+    v1::SkeletonizeRequest options;
+    options.mutable_options()->set_expected_points(kAnnounced);
+    ASSERT_TRUE(s->writer->Write(options));
+    stalled.push_back(std::move(s));
+  }
+  // The budget is all taken (bounded wait: the client is not told).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (true) {
+    auto info = (*client)->GetServerInfo();
+    ASSERT_TRUE(info.ok()) << info.status();
+    if (info->memory_used_bytes == 5 * 12 * kAnnounced) break;
+    ASSERT_LT(std::chrono::steady_clock::now(), deadline) << info->memory_used_bytes;
+    std::this_thread::yield();
+  }
+
+  const fs::path dir = fs::path(::testing::TempDir()) / "ogskel_cli_beside_stalled";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  ASSERT_EQ(testing_support::RunCli(dir, "generate tube -o x.ply --points 5000").code, 0);
+  const auto local = testing_support::RunCli(dir, "skeletonize x.ply -o local.obj");
+  ASSERT_EQ(local.code, 0) << local.err;
+  const auto remote =
+      testing_support::RunCli(dir, "skeletonize x.ply -o remote.obj --server " + server.address());
+  EXPECT_EQ(remote.code, 0) << remote.err;
+  EXPECT_FALSE(Slurp(dir / "local.obj").empty());
+  EXPECT_TRUE(Slurp(dir / "local.obj") == Slurp(dir / "remote.obj")) << "the results differ";
+  for (auto& s : stalled) {
+    const grpc::Status status = s->writer->Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
+  }
+  EXPECT_TRUE(server.Alive());
+  fs::remove_all(dir);
+}
+
+TEST(ServerBinary, AFifoAsTokenFileIsRefusedAtOnceInsteadOfHangingTheStart) {
+  const fs::path dir = fs::path(::testing::TempDir()) / "ogskel_fifo_token";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string fifo = (dir / "token").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  ServerProcess server({"--auth-token-file=" + fifo});
+  // Without a writer the FIFO blocks an open() for reading, and the server
+  // ignored SIGTERM while it waited: it must refuse it and exit instead.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (server.Alive() && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));  // polling a child: no signal
+  }
+  const bool exited = !server.Alive();
+  if (!exited) {
+    const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+    if (fd >= 0) ::close(fd);
+  }
+  EXPECT_TRUE(exited) << "the server hung reading " << fifo;
+  EXPECT_THAT(server.Log(), HasSubstr("--auth-token-file " + fifo + ": not a regular file"));
+  fs::remove_all(dir);
+}
+
+TEST(ServerBinary, ConnectionsPastASoftFileLimitDoNotStopItAccepting) {
+  // gRPC 1.51 stops accepting connections for good once accept() fails for
+  // want of a file descriptor (EMFILE), so the server lifts its soft limit to
+  // the hard one. Started here with a soft limit of 64 and 200 connections.
+  rlimit files{};
+  ASSERT_EQ(::getrlimit(RLIMIT_NOFILE, &files), 0);
+  if (files.rlim_max < 1024) GTEST_SKIP() << "hard limit on open files " << files.rlim_max;
+  ServerProcess server({"--workers=1"}, 64);
+  ASSERT_TRUE(server.WaitStarted()) << server.Log();
+  const std::vector<std::string> start = server.LogLines("start");
+  ASSERT_EQ(start.size(), 1u);
+  EXPECT_GT(std::atoll(testing_support::JsonField(start[0], "max_open_files").c_str()), 64);
+  std::vector<int> fds;
+  for (int i = 0; i < 200; ++i) {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    ASSERT_GE(fd, 0);
+    sockaddr_in addr{};
+    addr.sin_family = AF_INET;
+    addr.sin_port = htons(static_cast<std::uint16_t>(server.port()));
+    addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    ASSERT_EQ(::connect(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr), 0);
+    fds.push_back(fd);
+  }
+  // Until the server has taken them all (its open files say so), bounded.
+  const std::string fd_dir = "/proc/" + std::to_string(server.pid()) + "/fd";
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  auto open_files = [&] {
+    std::error_code ec;
+    return std::distance(fs::directory_iterator(fd_dir, ec), fs::directory_iterator());
+  };
+  while (open_files() < 200 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));  // polling /proc: no signal
+  }
+  for (int fd : fds) ::close(fd);
+  auto client = Client::Create(server.address());
+  ASSERT_TRUE(client.ok());
+  CallOptions call;
+  call.timeout = std::chrono::seconds(10);
+  auto health = (*client)->CheckHealth("", call);
+  ASSERT_TRUE(health.ok()) << health.status() << "\n" << server.Log();
+  EXPECT_EQ(*health, HealthStatus::kServing);
 }
 
 class CliRemote : public ::testing::Test {
@@ -614,6 +794,37 @@ TEST_F(CliRemote, SkeletonizeRemoteEqualsLocal) {
   Result usage = Run("skeletonize x.ply --timeout 5");
   EXPECT_EQ(usage.code, 2);
   EXPECT_THAT(usage.err, HasSubstr("--server"));
+}
+
+TEST_F(CliRemote, RetryFlagsBoundTheAttempts) {
+  ASSERT_EQ(Run("generate tube -o x.ply --points 3000").code, 0);
+  // A server whose one worker is held and whose queue takes nothing.
+  Gate gate;
+  ServerOptions options;
+  options.address = "127.0.0.1:0";
+  options.workers = 1;
+  options.queue_depth = 0;
+  options.skeletonize = gate.Fn();
+  gate.block = 1;
+  auto busy = Server::Start(options);
+  ASSERT_TRUE(busy.ok()) << busy.status();
+  auto client = Client::Create("127.0.0.1:" + std::to_string((*busy)->port()));
+  ASSERT_TRUE(client.ok());
+  const std::vector<float> held_cloud = Scan(synthetic::Shape::kTube, 2000, 7);
+  auto held = (*client)->SkeletonizeAsync(View(held_cloud), {});
+  gate.WaitStarted(1);
+  const std::string address = "127.0.0.1:" + std::to_string((*busy)->port());
+  Result once = Run("skeletonize x.ply -o y.json --max-attempts 1 --server " + address);
+  EXPECT_EQ(once.code, 1) << once.err;
+  EXPECT_THAT(once.err, HasSubstr("server busy"));
+  Result bad = Run("skeletonize x.ply --max-backoff -1 --server " + address);
+  EXPECT_EQ(bad.code, 2) << bad.err;
+  EXPECT_THAT(bad.err, HasSubstr("--max-backoff"));
+  EXPECT_EQ(Run("skeletonize x.ply --max-attempts 2").code, 2);  // needs --server
+  gate.Release();
+  EXPECT_TRUE(held.get().ok());
+  client->reset();
+  (*busy)->Shutdown(std::chrono::seconds(10));
 }
 
 TEST_F(CliRemote, HealthAndServerInfo) {

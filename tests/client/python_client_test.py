@@ -4,7 +4,7 @@ from skeletonizer.proto (python3 -m grpc_tools.protoc), the real server binary
 on a free port, a generated cloud streamed in chunks; health and reflection
 by raw calls (Debian's python3-grpcio has neither helper package).
 
-Usage: python_client_test.py --server-bin BIN --proto-root DIR --test-protos DIR
+Usage: python_client_test.py --server-bin BIN --proto-root DIR
 Exit 77 (ctest: skipped) when grpc or grpc_tools is not importable.
 """
 import argparse
@@ -18,6 +18,7 @@ import struct
 import subprocess
 import sys
 import tempfile
+import threading
 import unittest
 
 try:
@@ -40,15 +41,17 @@ def free_port():
 def generate_stubs(out):
     """Generates the Python modules of the three protos into `out`."""
     protos = os.path.join(out, "protos")
-    # health.proto's path would make a `grpc` module shadowing grpcio: copy it
-    # to health/v1/ (its package, and so the RPC path, stays grpc.health.v1).
-    os.makedirs(os.path.join(protos, "health", "v1"))
-    shutil.copy(os.path.join(ARGS.proto_root, "grpc", "health", "v1", "health.proto"),
-                os.path.join(protos, "health", "v1", "health.proto"))
+    # The paths of health.proto and reflection.proto would make a `grpc`
+    # module shadowing grpcio: copy them to health/v1/ and reflection/v1alpha/
+    # (their packages, and so the RPC paths, stay grpc.*).
+    for name, version in (("health", "v1"), ("reflection", "v1alpha")):
+        os.makedirs(os.path.join(protos, name, version))
+        shutil.copy(os.path.join(ARGS.proto_root, "grpc", name, version, name + ".proto"),
+                    os.path.join(protos, name, version, name + ".proto"))
     jobs = [
         (ARGS.proto_root, "ogskel/v1/skeletonizer.proto"),
         (protos, "health/v1/health.proto"),
-        (ARGS.test_protos, "reflection/v1alpha/reflection.proto"),
+        (protos, "reflection/v1alpha/reflection.proto"),
     ]
     # Debian's protoc 3.21 with grpc_python_plugin when there: grpc_tools
     # bundles protoc 3.5, which predates proto3 `optional` (JobOptions).
@@ -183,12 +186,72 @@ class PythonClientTest(unittest.TestCase):
         self.assertEqual(self.server.wait(timeout=120), 0)
 
 
+class PythonTokenTest(unittest.TestCase):
+    """A server with a bearer token: reflection needs it too (health does not)."""
+
+    TOKEN = "py-T0ken.for.reflection"
+
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = tempfile.mkdtemp(prefix="ogskel_py_token_")
+        token_file = os.path.join(cls.dir, "token")
+        with open(token_file, "w") as f:
+            f.write(cls.TOKEN + "\n")
+        os.chmod(token_file, 0o600)
+        # Port 0 and the port from the JSON start line: no free-port race.
+        cls.server = subprocess.Popen(
+            [ARGS.server_bin, "--address=127.0.0.1:0", "--workers=1", "--log-format=json",
+             "--auth-token-file=" + token_file],
+            stderr=subprocess.PIPE, text=True)
+        port = None
+        for line in cls.server.stderr:
+            if '"event":"start"' in line:
+                port = int(line.split('"port":')[1].split(",")[0])
+                break
+        if port is None:
+            raise RuntimeError("the server did not start")
+        # Keep reading its log, so that a full pipe never blocks it.
+        threading.Thread(target=cls.server.stderr.read, daemon=True).start()
+        cls.channel = grpc.insecure_channel("127.0.0.1:%d" % port)
+        grpc.channel_ready_future(cls.channel).result(timeout=60)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.channel.close()
+        cls.server.kill()
+        cls.server.wait()
+        shutil.rmtree(cls.dir, ignore_errors=True)
+
+    def list_services(self, metadata):
+        from reflection.v1alpha import reflection_pb2, reflection_pb2_grpc
+        stub = reflection_pb2_grpc.ServerReflectionStub(self.channel)
+        responses = list(stub.ServerReflectionInfo(
+            iter([reflection_pb2.ServerReflectionRequest(list_services="*")]),
+            timeout=30, metadata=metadata))
+        return [s.name for r in responses for s in r.list_services_response.service]
+
+    def test_reflection_needs_the_token(self):
+        with self.assertRaises(grpc.RpcError) as e:
+            self.list_services(())
+        self.assertEqual(e.exception.code(), grpc.StatusCode.UNAUTHENTICATED)
+        with self.assertRaises(grpc.RpcError) as e:
+            self.list_services((("authorization", "Bearer wrong"),))
+        self.assertEqual(e.exception.code(), grpc.StatusCode.UNAUTHENTICATED)
+        names = self.list_services((("authorization", "Bearer " + self.TOKEN),))
+        self.assertIn("ogskel.v1.Skeletonizer", names)
+
+    def test_health_needs_no_token(self):
+        from health.v1 import health_pb2, health_pb2_grpc
+        r = health_pb2_grpc.HealthStub(self.channel).Check(
+            health_pb2.HealthCheckRequest(service=""), timeout=30)
+        self.assertEqual(r.status, health_pb2.HealthCheckResponse.SERVING)
+
+
 def main():
     global ARGS
     parser = argparse.ArgumentParser()
     parser.add_argument("--server-bin", required=True)
     parser.add_argument("--proto-root", required=True)
-    parser.add_argument("--test-protos", required=True)
     ARGS, rest = parser.parse_known_args()
     with tempfile.TemporaryDirectory(prefix="ogskel_py_") as gen:
         generate_stubs(gen)

@@ -2,11 +2,15 @@
 // checks of the TLS and token files at start, and end-to-end calls over TLS,
 // mutual TLS and with tokens, made with the raw generated stubs. The test PKI
 // is generated with openssl at test time (tests/support/test_certs.h).
+#include <sys/stat.h>
 #include <unistd.h>
+
+#include <fcntl.h>
 
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <future>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -17,13 +21,16 @@
 
 #include "auth.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "grpc/reflection/v1alpha/reflection.grpc.pb.h"
 #include "grpcpp/grpcpp.h"
 #include "ogskel/server/server.h"
 #include "ogskel/synthetic/shapes.h"
 #include "ogskel/v1/convert.h"
 #include "ogskel/v1/skeletonizer.grpc.pb.h"
 #include "support/gate.h"
+#include "support/json_log.h"
 #include "support/scan.h"
+#include "support/stderr_capture.h"
 #include "support/test_certs.h"
 
 namespace ogskel::server {
@@ -33,6 +40,9 @@ namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 using ::testing::Not;
 using testing_support::Gate;
+using testing_support::JsonField;
+using testing_support::JsonLogLines;
+using testing_support::StderrCapture;
 using testing_support::TestCerts;
 
 constexpr char kToken[] = "s3cret-T0ken_for.tests~42";
@@ -106,7 +116,8 @@ TEST(BearerAuth, TokenFileIsTrimmedAndChecked) {
       {WriteFile(dir / "long", std::string(kMaxTokenBytes + 1, 'a')), "longer than 4096 bytes"},
       {WriteFile(dir / "huge", std::string(kMaxTokenBytes + 100, 'a')), "larger than"},
       {(dir / "missing").string(), "cannot open"},
-      {dir.string(), "cannot read"},  // a directory
+      {dir.string(), "not a regular file"},  // a directory
+      {"/dev/zero", "not a regular file"},
   };
   for (const Case& c : cases) {
     absl::StatusOr<BearerAuth> bad = BearerAuth::FromFile(c.path);
@@ -194,6 +205,27 @@ class SecureServerTest : public ::testing::Test {
       return grpc::Status(grpc::StatusCode::UNKNOWN, "not SERVING");
     }
     return s;
+  }
+
+  // ListServices asks the reflection service for the services it knows.
+  static grpc::Status ListServices(const std::shared_ptr<grpc::Channel>& channel,
+                                   const std::string& authorization,
+                                   std::vector<std::string>* names = nullptr) {
+    namespace r = grpc::reflection::v1alpha;
+    grpc::ClientContext ctx;
+    Prepare(&ctx, authorization);
+    auto stream = r::ServerReflection::NewStub(channel)->ServerReflectionInfo(&ctx);
+    r::ServerReflectionRequest request;
+    request.set_list_services("*");
+    stream->Write(request);
+    stream->WritesDone();
+    r::ServerReflectionResponse response;
+    while (stream->Read(&response)) {
+      for (const auto& service : response.list_services_response().service()) {
+        if (names != nullptr) names->push_back(service.name());
+      }
+    }
+    return stream->Finish();
   }
 
   // Skeletonize uploads a small tube through the client-streaming method.
@@ -319,7 +351,142 @@ TEST_F(SecureServerTest, RefusedCallsAreAnsweredBeforeTheUploadEnds) {
   EXPECT_EQ(gate_.Jobs(), 0);
 }
 
+TEST_F(SecureServerTest, ReflectionNeedsTheTokenWhenTheServiceDoes) {
+  ServerOptions options;
+  options.auth_token_file = WriteFile(dir_ / "token", std::string(kToken) + "\n");
+  StartServer(options);
+  grpc::Status s = ListServices(Plain(), "");
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::UNAUTHENTICATED) << s.error_message();
+  EXPECT_EQ(s.error_message(), "missing bearer token");
+  s = ListServices(Plain(), std::string("Bearer ") + kWrongToken);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::UNAUTHENTICATED) << s.error_message();
+  std::vector<std::string> names;
+  s = ListServices(Plain(), std::string("Bearer ") + kToken, &names);
+  EXPECT_TRUE(s.ok()) << s.error_message();
+  EXPECT_THAT(names, ::testing::Contains("ogskel.v1.Skeletonizer"));
+  EXPECT_TRUE(Health(Plain()).ok());  // probes still need no token
+}
+
+TEST_F(SecureServerTest, ReflectionCanBeTurnedOff) {
+  ServerOptions options;
+  options.reflection = false;
+  StartServer(options);
+  EXPECT_EQ(ListServices(Plain(), "").error_code(), grpc::StatusCode::UNIMPLEMENTED);
+  EXPECT_TRUE(Info(Plain()).ok());
+}
+
+TEST_F(SecureServerTest, ReflectionDescribesTheServices) {
+  namespace r = grpc::reflection::v1alpha;
+  StartServer({});
+  std::vector<std::string> names;
+  ASSERT_TRUE(ListServices(Plain(), "", &names).ok());
+  EXPECT_THAT(names, ::testing::UnorderedElementsAre("ogskel.v1.Skeletonizer",
+                                                     "grpc.health.v1.Health",
+                                                     "grpc.reflection.v1alpha.ServerReflection"));
+  // What grpcurl asks next: the file of a symbol (and the files it
+  // imports), then an unknown one.
+  grpc::ClientContext ctx;
+  Prepare(&ctx, "");
+  auto stream = r::ServerReflection::NewStub(Plain())->ServerReflectionInfo(&ctx);
+  r::ServerReflectionRequest request;
+  request.set_file_containing_symbol("ogskel.v1.Skeletonizer.Skeletonize");
+  ASSERT_TRUE(stream->Write(request));
+  r::ServerReflectionResponse response;
+  ASSERT_TRUE(stream->Read(&response));
+  EXPECT_EQ(response.original_request().file_containing_symbol(),
+            "ogskel.v1.Skeletonizer.Skeletonize");
+  ASSERT_GE(response.file_descriptor_response().file_descriptor_proto_size(), 1);
+  google::protobuf::FileDescriptorProto file;
+  ASSERT_TRUE(file.ParseFromString(response.file_descriptor_response().file_descriptor_proto(0)));
+  EXPECT_EQ(file.name(), "ogskel/v1/skeletonizer.proto");
+  EXPECT_EQ(file.package(), "ogskel.v1");
+  request.set_file_by_filename("no/such.proto");
+  ASSERT_TRUE(stream->Write(request));
+  ASSERT_TRUE(stream->Read(&response));
+  EXPECT_EQ(response.error_response().error_code(), grpc::StatusCode::NOT_FOUND);
+  stream->WritesDone();
+  EXPECT_FALSE(stream->Read(&response));
+  EXPECT_TRUE(stream->Finish().ok());
+}
+
 // ---- Bad files at start -----------------------------------------------------
+
+TEST_F(SecureServerTest, OnlyRegularFilesAreReadSoAFifoCannotHangTheStart) {
+  const std::string fifo = (dir_ / "fifo").string();
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string cert = certs_->Path("server.pem");
+  const std::string key = certs_->Path("server.key");
+  struct Case {
+    std::string flag;
+    ServerOptions options;
+  };
+  std::vector<Case> cases(4);
+  cases[0].flag = "--auth-token-file";
+  cases[0].options.auth_token_file = fifo;
+  cases[1].flag = "--tls-cert";
+  cases[1].options.tls_cert_file = fifo;
+  cases[1].options.tls_key_file = key;
+  cases[2].flag = "--tls-key";
+  cases[2].options.tls_cert_file = cert;
+  cases[2].options.tls_key_file = fifo;
+  cases[3].flag = "--tls-client-ca";
+  cases[3].options = TlsOptions(true);
+  cases[3].options.tls_client_ca_file = fifo;
+  for (Case& c : cases) {
+    SCOPED_TRACE(c.flag);
+    c.options.address = "127.0.0.1:0";
+    auto start = std::async(std::launch::async, [&] { return Server::Start(c.options); });
+    if (start.wait_for(std::chrono::seconds(30)) != std::future_status::ready) {
+      // Blocked in open(): give it a writer that closes at once, so the
+      // test can end.
+      const int fd = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK);
+      if (fd >= 0) ::close(fd);
+      ADD_FAILURE() << "Server::Start blocked on " << c.flag << " " << fifo;
+    }
+    absl::StatusOr<std::unique_ptr<Server>> s = start.get();
+    ASSERT_FALSE(s.ok());
+    EXPECT_EQ(s.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_THAT(s.status().message(), HasSubstr(c.flag + " " + fifo + ": not a regular file"));
+  }
+}
+
+TEST_F(SecureServerTest, AKeyOrTokenFileOthersCanReadIsWarnedAbout) {
+  const fs::path key = dir_ / "server.key";
+  fs::copy_file(certs_->Path("server.key"), key);
+  const fs::path token = dir_ / "token";
+  WriteFile(token, kToken);
+  ServerOptions options = TlsOptions(false);
+  options.tls_key_file = key.string();
+  options.auth_token_file = token.string();
+  auto start_and_log = [&](fs::perms mode) {
+    fs::permissions(key, mode);
+    fs::permissions(token, mode);
+    StderrCapture capture(dir_ / "server.log");
+    EXPECT_TRUE(ConfigureLogging("info", "json").ok());
+    StartServer(options);
+    server_->Shutdown(std::chrono::seconds(10));
+    server_.reset();
+    std::string log = capture.Stop();
+    EXPECT_TRUE(ConfigureLogging("off", "text").ok());
+    return log;
+  };
+  const std::string loose = start_and_log(fs::perms::owner_read | fs::perms::owner_write |
+                                          fs::perms::group_read | fs::perms::others_read);
+  std::vector<std::string> warned;
+  for (const std::string& line : JsonLogLines(loose, "insecure_file")) {
+    EXPECT_EQ(JsonField(line, "level"), "warning") << line;
+    EXPECT_EQ(JsonField(line, "mode"), "0644") << line;
+    warned.push_back(JsonField(line, "flag") + " " + JsonField(line, "file"));
+  }
+  EXPECT_THAT(warned, ::testing::UnorderedElementsAre("--tls-key " + key.string(),
+                                                      "--auth-token-file " + token.string()))
+      << loose;
+  EXPECT_THAT(loose, Not(HasSubstr(kToken)));
+  // Owner-only (or group-readable, as Kubernetes mounts Secrets): no warning.
+  const std::string tight = start_and_log(fs::perms::owner_read | fs::perms::group_read);
+  EXPECT_THAT(JsonLogLines(tight, "insecure_file"), ::testing::IsEmpty()) << tight;
+  EXPECT_THAT(JsonLogLines(tight, "start"), ::testing::SizeIs(1)) << tight;
+}
 
 TEST_F(SecureServerTest, BadFilesAreClearErrorsNamingFlagAndFile) {
   const std::string cert = certs_->Path("server.pem");
@@ -383,34 +550,6 @@ TEST_F(SecureServerTest, BadFilesAreClearErrorsNamingFlagAndFile) {
 
 // ---- Secrets stay out of the log ---------------------------------------------
 
-// StderrCapture sends fd 2 (where the server's log goes) to a file until
-// Stop().
-class StderrCapture {
- public:
-  explicit StderrCapture(const fs::path& file) : path_(file) {
-    std::fflush(stderr);
-    saved_ = ::dup(2);
-    std::FILE* f = std::fopen(path_.c_str(), "wb");
-    ::dup2(::fileno(f), 2);
-    std::fclose(f);
-  }
-  ~StderrCapture() { Stop(); }
-  std::string Stop() {
-    if (saved_ >= 0) {
-      std::fflush(stderr);
-      ::dup2(saved_, 2);
-      ::close(saved_);
-      saved_ = -1;
-    }
-    std::ifstream in(path_, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), {});
-  }
-
- private:
-  fs::path path_;
-  int saved_ = -1;
-};
-
 TEST_F(SecureServerTest, TokenAndKeyNeverReachTheLog) {
   ServerOptions options = TlsOptions(true);
   options.auth_token_file = WriteFile(dir_ / "token", std::string(kToken) + "\n");
@@ -445,6 +584,48 @@ TEST_F(SecureServerTest, TokenAndKeyNeverReachTheLog) {
   EXPECT_THAT(log, Not(HasSubstr("s3cret")));
   EXPECT_THAT(log, Not(HasSubstr(certs_->Read("server.key").substr(28, 40))));
   EXPECT_THAT(log, Not(HasSubstr("PRIVATE KEY")));
+}
+
+TEST_F(SecureServerTest, RepeatedAuthWarningsAreRateLimitedWithACountOfTheSuppressed) {
+  ServerOptions options;
+  options.auth_token_file = WriteFile(dir_ / "token", kToken);
+  StderrCapture capture(dir_ / "server.log");
+  ASSERT_TRUE(ConfigureLogging("info", "json").ok());
+  StartServer(options);
+  constexpr int kCalls = 5000;
+  const auto channel = Plain();
+  for (int i = 0; i < kCalls; ++i) {
+    ASSERT_EQ(Info(channel).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  }
+  // Another reason is another kind of warning: not hidden by the first.
+  EXPECT_EQ(Info(channel, std::string("Bearer ") + kWrongToken).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  server_->Shutdown(std::chrono::seconds(10));  // reports what is still held back
+  server_.reset();
+  const std::string log = capture.Stop();
+  ASSERT_TRUE(ConfigureLogging("off", "text").ok());
+
+  int lines = 0, suppressed = 0, wrong = 0;
+  for (const std::string& line : JsonLogLines(log, "auth")) {
+    if (JsonField(line, "message") == "invalid bearer token") {
+      ++wrong;
+      continue;
+    }
+    EXPECT_EQ(JsonField(line, "message"), "missing bearer token") << line;
+    ++lines;
+    suppressed += std::atoi(JsonField(line, "suppressed").c_str());
+  }
+  for (const std::string& line : JsonLogLines(log, "log_suppressed")) {
+    if (JsonField(line, "of") == "auth missing bearer token") {
+      suppressed += std::atoi(JsonField(line, "count").c_str());
+    }
+  }
+  EXPECT_EQ(wrong, 1);
+  EXPECT_EQ(lines + suppressed, kCalls) << "every refusal is logged or counted";
+  // A few lines per 10 s window, however long the calls took: far fewer
+  // than the calls.
+  EXPECT_LE(lines, kCalls / 20);
+  EXPECT_GE(suppressed, kCalls / 2);
 }
 
 }  // namespace

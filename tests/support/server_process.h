@@ -8,10 +8,12 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/types.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -24,40 +26,21 @@
 
 #include "gtest/gtest.h"
 #include "ogskel/client/client.h"
+#include "support/json_log.h"
 #include "support/slurp.h"
 
 namespace ogskel::testing_support {
-
-// JsonField returns the value of `key` in one JSON log line of the server
-// (`"key":"text"` -> text, `"key":123` -> 123), or "" when absent. Enough for
-// the server's own flat lines, whose keys never appear inside values.
-inline std::string JsonField(const std::string& line, const std::string& key) {
-  const std::string needle = "\"" + key + "\":";
-  const std::size_t at = line.find(needle);
-  if (at == std::string::npos) return "";
-  std::size_t begin = at + needle.size();
-  if (begin < line.size() && line[begin] == '"') {
-    std::string out;
-    for (std::size_t i = begin + 1; i < line.size() && line[i] != '"'; ++i) {
-      if (line[i] == '\\' && i + 1 < line.size()) ++i;
-      out.push_back(line[i]);
-    }
-    return out;
-  }
-  std::size_t end = begin;
-  while (end < line.size() && line[end] != ',' && line[end] != '}') ++end;
-  return line.substr(begin, end - begin);
-}
 
 // ServerProcess runs OGSKEL_BIN_DIR/ogskel-server with `flags` after
 // --address=127.0.0.1:0 --log-format=json --log-level=info (later flags
 // win; keep the level at info or below: WaitStarted reads the start line).
 // Construct it on the test's main thread: the child is killed when the
 // thread that forked it exits (PR_SET_PDEATHSIG), so a crashed test leaves
-// no server behind.
+// no server behind. `soft_open_files` > 0 starts it with that soft limit on
+// open files (RLIMIT_NOFILE; the hard limit stays).
 class ServerProcess {
  public:
-  explicit ServerProcess(std::vector<std::string> flags) {
+  explicit ServerProcess(std::vector<std::string> flags, rlim_t soft_open_files = 0) {
     static std::atomic<int> counter{0};
     log_path_ = std::filesystem::path(::testing::TempDir()) /
                 ("ogskel-server-" + std::to_string(::getpid()) + "-" +
@@ -71,11 +54,15 @@ class ServerProcess {
     const int fd = ::open(log_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) return;
     const pid_t parent = ::getpid();
+    rlimit files{};
+    ::getrlimit(RLIMIT_NOFILE, &files);
+    if (soft_open_files > 0) files.rlim_cur = std::min(soft_open_files, files.rlim_max);
     pid_ = ::fork();
     if (pid_ == 0) {
       // Only async-signal-safe calls between fork and exec.
       ::prctl(PR_SET_PDEATHSIG, SIGKILL);
       if (::getppid() != parent) ::_exit(127);
+      if (soft_open_files > 0) ::setrlimit(RLIMIT_NOFILE, &files);
       ::dup2(fd, STDOUT_FILENO);
       ::dup2(fd, STDERR_FILENO);
       ::execv(argv[0], argv.data());
@@ -158,14 +145,7 @@ class ServerProcess {
 
   // LogLines returns the complete JSON log lines whose event is `event`.
   std::vector<std::string> LogLines(const std::string& event) const {
-    std::vector<std::string> out;
-    std::istringstream in(Log());
-    std::string line;
-    while (std::getline(in, line)) {
-      if (!line.empty() && line.back() == '}' && JsonField(line, "event") == event)
-        out.push_back(line);
-    }
-    return out;
+    return JsonLogLines(Log(), event);
   }
 
  private:
