@@ -15,6 +15,7 @@ add_library(ogskel_core
   src/sample_geometry.cpp
   src/reeb_cleanup.cpp
   src/embedding.cpp
+  src/skeleton_spurs.cpp
   src/geometry.cpp
   src/skeletonize.cpp
 )

@@ -345,7 +345,7 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
 
 absl::Status BridgeGaps(const WorkingPoints& points, const NeighborGraph& graph,
                         const BridgeOptions& options, ReebGraph* reeb, RunControl* control) {
-  if (options.max_gap <= 0) return absl::OkStatus();
+  if (options.max_gap <= 0 && options.max_gap_radii <= 0) return absl::OkStatus();
   ReebGraph& r = *reeb;
   const std::vector<std::uint32_t> nodes = r.Nodes();
   UnionFind comp(r.capacity());
@@ -393,8 +393,12 @@ absl::Status BridgeGaps(const WorkingPoints& points, const NeighborGraph& graph,
   UnionFind joined(r.capacity());
   for (const auto& [root, unused] : samples) joined.Union(root, root);
   for (const Bridge& b : bridges) {
-    if (b.gap > options.max_gap * graph.median_spacing) break;
     const std::uint32_t va = node_of[b.a], vb = node_of[b.b];
+    // A hole that cuts a limb leaves a gap as wide as the hole, which scales
+    // with the limb, not with the sampling: the gap may also be up to
+    // max_gap_radii cross-section radii of the wider end.
+    const double radius = std::max(Spread(points, r.members(va)), Spread(points, r.members(vb)));
+    if (b.gap > std::max(options.max_gap * graph.median_spacing, options.max_gap_radii * radius)) continue;
     if (joined.Union(comp.Find(va), comp.Find(vb))) r.AddEdge(va, vb);
   }
   return absl::OkStatus();

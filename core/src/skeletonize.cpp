@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "ogskel/core/reduction.h"
+#include "ogskel/core/skeleton_spurs.h"
 
 namespace ogskel {
 namespace {
@@ -105,6 +106,7 @@ absl::StatusOr<Skeleton> RunReeb(PointCloudView cloud, const SkeletonizeOptions&
   t = Clock::now();
   auto skeleton = EmbedReebGraph(cloud, *tree, *points, *graph, *reeb, options.embedding,
                                  options.compute_labels, control);
+  if (skeleton.ok()) PruneSkeletonSpurs(options.spurs, &*skeleton);
   stats.seconds_refine = SecondsSince(t);
   return skeleton;
 }
@@ -138,6 +140,7 @@ absl::Status ValidateOptions(const SkeletonizeOptions& o) {
       Range("loops.inside_winding", o.loops.inside_winding, 0, 1),
       Range("loops.coherence_residual", o.loops.coherence_residual, 0, 10),
       Range("bridges.max_gap", o.bridges.max_gap, 0, 1000),
+      Range("bridges.max_gap_radii", o.bridges.max_gap_radii, 0, 100),
       Range("spurs.min_slabs", o.spurs.min_slabs, 0, 100),
       Range("spurs.min_reach", o.spurs.min_reach, 0, 100),
   };

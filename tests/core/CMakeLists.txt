@@ -10,6 +10,7 @@ set(OGSKEL_CORE_TEST_SOURCES
   neighbor_graph_test.cpp
   reeb_graph_test.cpp
   reeb_cleanup_test.cpp
+  skeleton_spurs_test.cpp
   embedding_test.cpp
   skeletonize_api_test.cpp
   issue8_cases_test.cpp)

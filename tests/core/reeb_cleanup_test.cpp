@@ -249,27 +249,43 @@ TEST(BridgeGaps, SmallGapBridgedBetweenTheClosestNodes) {
 }
 
 TEST(BridgeGaps, LargeGapNotBridged) {
-  // A gap of 2 (20 spacings, over 12).
-  BridgeCase c({{0, 5}, {7, 12}});
+  // A gap of 5 between tubes of radius 1: 50 spacings (over 12) and 5 radii
+  // (over 4).
+  BridgeCase c({{0, 5}, {10, 15}});
   ASSERT_TRUE(BridgeGaps(c.points, c.graph, BridgeOptions{}, &c.r, nullptr).ok());
   EXPECT_EQ(Components(c.r), 2u);
-  // A larger max_gap bridges it; 0 disables the pass.
+  // A larger max_gap bridges it; both limits 0 disable the pass.
   BridgeOptions wide;
-  wide.max_gap = 25;
-  BridgeCase d({{0, 5}, {7, 12}});
+  wide.max_gap = 55;
+  BridgeCase d({{0, 5}, {10, 15}});
   ASSERT_TRUE(BridgeGaps(d.points, d.graph, wide, &d.r, nullptr).ok());
   EXPECT_EQ(Components(d.r), 1u);
   BridgeOptions off;
   off.max_gap = 0;
+  off.max_gap_radii = 0;
   BridgeCase e({{0, 5}, {5.5, 10.5}});
   ASSERT_TRUE(BridgeGaps(e.points, e.graph, off, &e.r, nullptr).ok());
   EXPECT_EQ(Components(e.r), 2u);
 }
 
+TEST(BridgeGaps, GapScaledByTheTubeRadius) {
+  // A hole across a tube of radius 1 leaves a gap of 2: 20 spacings (over 12)
+  // but 2 radii (under 4), so it is bridged; without the radius limit it is not.
+  BridgeCase c({{0, 5}, {7, 12}});
+  ASSERT_TRUE(BridgeGaps(c.points, c.graph, BridgeOptions{}, &c.r, nullptr).ok());
+  EXPECT_EQ(Components(c.r), 1u);
+  EXPECT_TRUE(c.Joined(c.chains[0].back(), c.chains[1].front()));
+  BridgeOptions spacing_only;
+  spacing_only.max_gap_radii = 0;
+  BridgeCase d({{0, 5}, {7, 12}});
+  ASSERT_TRUE(BridgeGaps(d.points, d.graph, spacing_only, &d.r, nullptr).ok());
+  EXPECT_EQ(Components(d.r), 2u);
+}
+
 TEST(BridgeGaps, NearestFirstWithoutCycles) {
-  // Three chains, gaps 0.3 and 0.6, and a fourth 3 away: the first three are
-  // joined in a row (a tree of bridges), the fourth stays apart.
-  BridgeCase c({{0, 3}, {3.3, 6.3}, {6.9, 9.9}, {12.9, 15.9}});
+  // Three chains, gaps 0.3 and 0.6, and a fourth 5 away (5 radii): the first
+  // three are joined in a row (a tree of bridges), the fourth stays apart.
+  BridgeCase c({{0, 3}, {3.3, 6.3}, {6.9, 9.9}, {14.9, 17.9}});
   ASSERT_TRUE(BridgeGaps(c.points, c.graph, BridgeOptions{}, &c.r, nullptr).ok());
   EXPECT_EQ(Components(c.r), 2u);
   EXPECT_EQ(testing_util::Betti1(c.r), 0u);

@@ -143,6 +143,8 @@ std::vector<BadOption> BadOptions() {
   add("loops.coherence_residual", [](O& o) { o.loops.coherence_residual = 11; });
   add("bridges.max_gap", [](O& o) { o.bridges.max_gap = -1; });
   add("bridges.max_gap", [](O& o) { o.bridges.max_gap = 1001; });
+  add("bridges.max_gap_radii", [](O& o) { o.bridges.max_gap_radii = -1; });
+  add("bridges.max_gap_radii", [](O& o) { o.bridges.max_gap_radii = 101; });
   add("spurs.min_slabs", [](O& o) { o.spurs.min_slabs = -1; });
   add("spurs.min_slabs", [&](O& o) { o.spurs.min_slabs = nan; });
   add("spurs.min_reach", [](O& o) { o.spurs.min_reach = 101; });
@@ -231,11 +233,13 @@ TEST(SkeletonizeApi, BoundaryOptionsAreValid) {
        }},
       {"no bridges, no spurs", [](O& o) {
          o.bridges.max_gap = 0;
+         o.bridges.max_gap_radii = 0;
          o.spurs.min_slabs = 0;
          o.spurs.min_reach = 0;
        }},
       {"bridges and spurs max", [](O& o) {
          o.bridges.max_gap = 1000;
+         o.bridges.max_gap_radii = 100;
          o.spurs.min_slabs = 100;
          o.spurs.min_reach = 100;
        }},

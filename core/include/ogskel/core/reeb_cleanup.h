@@ -67,10 +67,14 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
 // data, leaves a piece of the shape as its own component. BridgeGaps joins
 // each component to the rest by an edge between the nodes holding the closest
 // pair of samples, nearest first, when that gap is at most max_gap median
-// spacings (Kruskal order: the result does not depend on component order).
+// spacings or max_gap_radii times the cross-section radius (the samples'
+// spread) of the wider of the two nodes (Kruskal order: the result does not
+// depend on component order). Both 0 disable the pass.
 struct BridgeOptions {
-  // 0 disables. Valid: 0 .. 1000.
+  // Valid: 0 .. 1000.
   double max_gap = 12.0;
+  // Valid: 0 .. 100.
+  double max_gap_radii = 4.0;
 };
 absl::Status BridgeGaps(const WorkingPoints& points, const NeighborGraph& graph,
                         const BridgeOptions& options, ReebGraph* reeb, RunControl* control);
@@ -80,6 +84,8 @@ absl::Status BridgeGaps(const WorkingPoints& points, const NeighborGraph& graph,
 // min_slabs slabs, or whose tip lies within min_reach times the junction's
 // radius of the junction's centre (inside the parent's body: a bump, not a
 // limb), repeatedly. Their points are labelled with the junction.
+// PruneSkeletonSpurs (skeleton_spurs.h) applies min_reach once more after the
+// embedding.
 struct SpurOptions {
   // Valid: 0 .. 100.
   double min_slabs = 2.0;
