@@ -83,7 +83,9 @@ def test_to_networkx(tree):
     g = sk.to_networkx()
     assert g.number_of_nodes() == len(sk.nodes) and g.number_of_edges() == len(sk.edges)
     assert nx.is_tree(g)  # a trunk and two branches
-    assert sum(1 for _, d in g.degree() if d == 1) == 3
+    # Four tips: the trunk's foot and top (it runs on 4 units past the fork)
+    # and the two branches' ends.
+    assert sum(1 for _, d in g.degree() if d == 1) == 4
     assert g.nodes[0]["position"] == tuple(sk.nodes[0])
     assert g.nodes[0]["radius"] == sk.radius[0]
 
