@@ -45,14 +45,9 @@ class MedialPlacer {
   // `centres`: the nodes' centroids, inside the shape: the median winding
   // number there says how closed the scan is.
   MedialPlacer(const WorkingPoints& points, const NeighborGraph& graph, const ReebGraph& reeb,
-               const std::vector<Vec3>& centres)
-      : points_(points), inward_(InwardNormals(points, graph, reeb)), winding_(points, graph, inward_),
-        surface_(KeptPositions(points, graph)), tree_(surface_) {
-    std::vector<double> w;
-    for (const Vec3& c : centres) w.push_back(winding_.At(c));
-    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
-    inside_ = 0.5 * std::clamp(w[w.size() / 2], 0.25, 1.0);
-  }
+               std::vector<Vec3> centres)
+      : points_(points), graph_(graph), reeb_(reeb), centres_(std::move(centres)),
+        surface_(KeptPositions(points, graph)), tree_(surface_) {}
 
   // A 5 x 5 x 5 grid over the box, then a 3 x 3 x 3 one around its best point
   // at a fifth of the step; the radius becomes the distance from there to the
@@ -72,6 +67,7 @@ class MedialPlacer {
     }
     const Vec3 start = *position;
     const double start_d = std::sqrt(tree_.NearestOne(start, kNone).first);
+    const WindingNumber& winding = Winding();
     Vec3 best = start;
     double best_d = start_d;
     constexpr int kSteps = 5;
@@ -80,20 +76,33 @@ class MedialPlacer {
     Vec3 centre{lo[0] + 2.5 * step[0], lo[1] + 2.5 * step[1], lo[2] + 2.5 * step[2]};
     for (int round = 0; round < 2; ++round) {
       const int half = round == 0 ? 2 : 1;
-      Vec3 next = best;
+      struct Candidate {
+        double d;
+        Vec3 q;
+      };
+      std::vector<Candidate> candidates;
       for (int i = -half; i <= half; ++i) {
         for (int j = -half; j <= half; ++j) {
           for (int k = -half; k <= half; ++k) {
             const Vec3 q{centre[0] + i * step[0], centre[1] + j * step[1], centre[2] + k * step[2]};
             const double d = std::sqrt(tree_.NearestOne(q, kNone).first);
-            if (d > best_d && winding_.At(q) >= inside_) {
-              best_d = d;
-              next = q;
-            }
+            if (d > best_d) candidates.push_back({d, q});
           }
         }
       }
-      best = next;
+      // The deepest candidate inside the shape, so the deepest first: the
+      // winding number (the costly test) is then evaluated until one passes,
+      // not for every candidate deeper than the best so far (most of a thick
+      // body's box is inside: one test instead of several).
+      std::stable_sort(candidates.begin(), candidates.end(),
+                       [](const Candidate& a, const Candidate& b) { return a.d > b.d; });
+      for (const Candidate& c : candidates) {
+        if (winding.At(c.q) >= inside_) {
+          best_d = c.d;
+          best = c.q;
+          break;
+        }
+      }
       centre = best;
       step = geometry::Scale(step, 1.0 / kSteps);
     }
@@ -107,6 +116,20 @@ class MedialPlacer {
   }
 
  private:
+  // The winding number is built on the first search (most runs on tubular
+  // shapes need few): inward normals, then the median at the centres.
+  const WindingNumber& Winding() const {
+    if (!winding_) {
+      inward_ = InwardNormals(points_, graph_, reeb_);
+      winding_.emplace(points_, graph_, inward_);
+      std::vector<double> w;
+      for (const Vec3& c : centres_) w.push_back(winding_->At(c));
+      std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+      inside_ = 0.5 * std::clamp(w[w.size() / 2], 0.25, 1.0);
+    }
+    return *winding_;
+  }
+
   static std::vector<KdTree::Point> KeptPositions(const WorkingPoints& points, const NeighborGraph& graph) {
     std::vector<KdTree::Point> out;
     for (std::uint32_t s = 0; s < points.size(); ++s) {
@@ -116,11 +139,14 @@ class MedialPlacer {
   }
 
   const WorkingPoints& points_;
-  std::vector<Vec3> inward_;
-  WindingNumber winding_;
+  const NeighborGraph& graph_;
+  const ReebGraph& reeb_;
+  std::vector<Vec3> centres_;
   std::vector<KdTree::Point> surface_;
   KdTree tree_;
-  double inside_ = 0;
+  mutable std::vector<Vec3> inward_;
+  mutable std::optional<WindingNumber> winding_;
+  mutable double inside_ = 0;
 };
 
 }  // namespace

@@ -5,13 +5,13 @@
 
 namespace ogskel::geometry {
 
-Eigen3 SymmetricEigen(const std::array<double, 6>& u) {
+Eigen3 SymmetricEigen(const std::array<double, 6>& u, double tolerance) {
   double a[3][3] = {{u[0], u[1], u[2]}, {u[1], u[3], u[4]}, {u[2], u[4], u[5]}};
   double v[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   for (int sweep = 0; sweep < 32; ++sweep) {
     const double off = a[0][1] * a[0][1] + a[0][2] * a[0][2] + a[1][2] * a[1][2];
     const double diag = a[0][0] * a[0][0] + a[1][1] * a[1][1] + a[2][2] * a[2][2];
-    if (off <= 1e-30 * diag || off == 0) break;
+    if (off <= tolerance * diag || off == 0) break;
     for (int p = 0; p < 2; ++p) {
       for (int q = p + 1; q < 3; ++q) {
         if (a[p][q] == 0) continue;

@@ -31,11 +31,13 @@ inline void OrthonormalBasis(const Vec3& t, Vec3* e1, Vec3* e2) {
 
 // Eigen-decomposition of a symmetric 3x3 matrix given as its upper triangle
 // (xx, xy, xz, yy, yz, zz) by cyclic Jacobi rotations. Eigenvalues ascending;
-// vectors[i] is the unit eigenvector of values[i].
+// vectors[i] is the unit eigenvector of values[i]. Rotations stop when the
+// off-diagonal mass is at most `tolerance` times the diagonal's (the default:
+// to rounding; a normal estimate needs far less).
 struct Eigen3 {
   Vec3 values;
   std::array<Vec3, 3> vectors;
 };
-Eigen3 SymmetricEigen(const std::array<double, 6>& upper);
+Eigen3 SymmetricEigen(const std::array<double, 6>& upper, double tolerance = 1e-30);
 
 }  // namespace ogskel::geometry

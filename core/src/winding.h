@@ -41,7 +41,8 @@ inline std::vector<Vec3> InwardNormals(const WorkingPoints& points, const Neighb
         cov[4] += d[1] * d[2];
         cov[5] += d[2] * d[2];
       }
-      Vec3 n = geometry::SymmetricEigen(cov).vectors[0];
+      // A normal to about 1e-4 rad is plenty for an inside test.
+      Vec3 n = geometry::SymmetricEigen(cov, 1e-8).vectors[0];
       if (geometry::Dot(n, geometry::Sub(c, points.position[s])) < 0) n = geometry::Scale(n, -1);
       normal[s] = n;
     }
