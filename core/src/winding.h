@@ -27,13 +27,21 @@ inline std::vector<Vec3> InwardNormals(const WorkingPoints& points, const Neighb
   for (std::uint32_t v : r.Nodes()) {
     const Vec3 c = Centroid(points, r.members(v));
     for (std::uint32_t s : r.members(v)) {
-      std::vector<std::uint32_t> hood{s};
-      for (std::uint32_t e = g.offset[s]; e < g.offset[s + 1]; ++e) hood.push_back(g.neighbor[e]);
-      if (hood.size() < 3) continue;
-      const Vec3 m = Centroid(points, hood);
+      // The sample and its graph neighbours (hood(0) = s), without a
+      // temporary list: the same sums in the same order as Centroid and a
+      // covariance pass over {s, neighbours...}.
+      const std::uint32_t first = g.offset[s];
+      const std::uint32_t count = g.offset[s + 1] - first + 1;
+      if (count < 3) continue;
+      auto hood = [&](std::uint32_t i) -> const Vec3& {
+        return points.position[i == 0 ? s : g.neighbor[first + i - 1]];
+      };
+      Vec3 m{0, 0, 0};
+      for (std::uint32_t i = 0; i < count; ++i) m = geometry::Add(m, hood(i));
+      m = geometry::Scale(m, 1.0 / double(count));
       std::array<double, 6> cov{0, 0, 0, 0, 0, 0};
-      for (std::uint32_t h : hood) {
-        const Vec3 d = geometry::Sub(points.position[h], m);
+      for (std::uint32_t i = 0; i < count; ++i) {
+        const Vec3 d = geometry::Sub(hood(i), m);
         cov[0] += d[0] * d[0];
         cov[1] += d[0] * d[1];
         cov[2] += d[0] * d[2];
