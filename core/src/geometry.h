@@ -29,6 +29,18 @@ inline void OrthonormalBasis(const Vec3& t, Vec3* e1, Vec3* e2) {
   *e2 = Cross(t, *e1);
 }
 
+// Adds d d^T to a symmetric 3x3 matrix given as its upper triangle (xx, xy,
+// xz, yy, yz, zz): one term of a covariance.
+inline void AddOuter(const Vec3& d, std::array<double, 6>* upper) {
+  std::array<double, 6>& u = *upper;
+  u[0] += d[0] * d[0];
+  u[1] += d[0] * d[1];
+  u[2] += d[0] * d[2];
+  u[3] += d[1] * d[1];
+  u[4] += d[1] * d[2];
+  u[5] += d[2] * d[2];
+}
+
 // Eigen-decomposition of a symmetric 3x3 matrix given as its upper triangle
 // (xx, xy, xz, yy, yz, zz) by cyclic Jacobi rotations. Eigenvalues ascending;
 // vectors[i] is the unit eigenvector of values[i]. Rotations stop when the

@@ -30,13 +30,7 @@ std::array<double, 6> Covariance(const WorkingPoints& points, const std::vector<
                                  const Vec3& c) {
   std::array<double, 6> cov{0, 0, 0, 0, 0, 0};
   for (std::uint32_t s : samples) {
-    const Vec3 d = geometry::Sub(points.position[s], c);
-    cov[0] += d[0] * d[0];
-    cov[1] += d[0] * d[1];
-    cov[2] += d[0] * d[2];
-    cov[3] += d[1] * d[1];
-    cov[4] += d[1] * d[2];
-    cov[5] += d[2] * d[2];
+    geometry::AddOuter(geometry::Sub(points.position[s], c), &cov);
   }
   for (double& x : cov) x /= double(samples.size());
   return cov;

@@ -41,13 +41,7 @@ inline std::vector<Vec3> InwardNormals(const WorkingPoints& points, const Neighb
       m = geometry::Scale(m, 1.0 / double(count));
       std::array<double, 6> cov{0, 0, 0, 0, 0, 0};
       for (std::uint32_t i = 0; i < count; ++i) {
-        const Vec3 d = geometry::Sub(hood(i), m);
-        cov[0] += d[0] * d[0];
-        cov[1] += d[0] * d[1];
-        cov[2] += d[0] * d[2];
-        cov[3] += d[1] * d[1];
-        cov[4] += d[1] * d[2];
-        cov[5] += d[2] * d[2];
+        geometry::AddOuter(geometry::Sub(hood(i), m), &cov);
       }
       // A normal to about 1e-4 rad is plenty for an inside test.
       Vec3 n = geometry::SymmetricEigen(cov, 1e-8).vectors[0];
