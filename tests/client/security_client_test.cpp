@@ -217,7 +217,10 @@ TEST_F(SecureClientTest, RetriesCarryTheToken) {
   std::atomic<int> retries{0};
   CallOptions call;
   call.timeout = std::chrono::seconds(60);
-  call.retry.max_attempts = 5;
+  // Retries until the deadline (the default): how long the held job takes
+  // once released depends on the build (ASan) and the machine, so a fixed
+  // number of quick attempts would race it.
+  call.retry.max_attempts = 0;
   call.retry.max_pushback = std::chrono::milliseconds(10);
   call.on_retry = [&](const absl::Status& s, int, std::chrono::milliseconds) {
     EXPECT_EQ(s.code(), absl::StatusCode::kResourceExhausted) << s;
