@@ -48,7 +48,10 @@ cmp "$tmp/a.json" "$tmp/c.json"
 cmake -S "$src/tests/install/consumer" -B "$tmp/shared-consumer" -G Ninja \
   -DCMAKE_PREFIX_PATH="$tmp/shared" "${no_grpc[@]}" >/dev/null
 cmake --build "$tmp/shared-consumer" >/dev/null
-ldd "$tmp/shared-consumer/consumer" | grep -q "libogskel_core.so" \
+# ldd's output is read whole first: under pipefail, `ldd | grep -q` fails at
+# random when grep exits at the first match and ldd gets SIGPIPE.
+consumer_libs="$(ldd "$tmp/shared-consumer/consumer")"
+grep -q "libogskel_core.so" <<<"$consumer_libs" \
   || { echo "the consumer did not link the shared core" >&2; exit 1; }
 LD_LIBRARY_PATH="$tmp/shared/lib" "$tmp/shared-consumer/consumer" "$tmp/tree.ply" "$tmp/d.json"
 cmp "$tmp/a.json" "$tmp/d.json"
