@@ -27,7 +27,7 @@ std::uint64_t PointGrid::Key(std::int64_t x, std::int64_t y, std::int64_t z) con
 }
 
 PointGrid::PointGrid(const std::vector<Point>& points, double cell)
-    : points_(points), cell_(cell), inv_cell_(1 / cell), origin_{0, 0, 0} {
+    : cell_(cell), inv_cell_(1 / cell), origin_{0, 0, 0} {
   const std::size_t n = points.size();
   if (n == 0) return;
   origin_ = points[0];

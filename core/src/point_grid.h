@@ -1,4 +1,4 @@
-// Private: a uniform grid over points held by the caller, for exact
+// Private: a uniform grid over a copy of some points, for exact
 // k-nearest queries when the points are about evenly spaced (a sampled
 // surface): a query visits shells of cells around its own until the k-th
 // distance is known to be final. Cells are found by open addressing on their
@@ -18,7 +18,8 @@ class PointGrid {
   using Neighbor = std::pair<double, std::uint32_t>;  // (squared distance, index)
 
   // cell > 0: about the distance to the k-th neighbour makes most queries
-  // visit 27 cells. The points must outlive the grid. O(n).
+  // visit 27 cells. The grid keeps its own copy of the positions, in cell
+  // order. O(n).
   PointGrid(const std::vector<Point>& points, double cell);
 
   // The k nearest points to q, nearest first, ties by index, when they lie
@@ -35,7 +36,6 @@ class PointGrid {
   // Range of order_ holding cell (x, y, z); empty when there is none.
   std::pair<std::uint32_t, std::uint32_t> Cell(std::int64_t x, std::int64_t y, std::int64_t z) const;
 
-  const std::vector<Point>& points_;
   double cell_, inv_cell_;
   Point origin_;
   std::vector<std::uint32_t> order_;  // point ids, cell by cell
