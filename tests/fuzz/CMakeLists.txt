@@ -106,11 +106,12 @@ foreach(format json ply obj swc)
     DEFINES OGSKEL_FUZZ_SKELETON_FORMAT=k${first}${rest} DICT dict/skeleton_${format}.dict)
 endforeach()
 
-# job.cpp and worker_pool.cpp are compiled in directly: the server library
+# job.cpp, worker_pool.cpp and job_limits.cpp are compiled in directly: the server library
 # around them (gRPC reactors, metrics) plays no part in the validation.
 ogskel_fuzzer(job_fuzzer
   SOURCES job_fuzzer.cpp ${PROJECT_SOURCE_DIR}/server/src/job.cpp
           ${PROJECT_SOURCE_DIR}/server/src/worker_pool.cpp
+          ${PROJECT_SOURCE_DIR}/server/src/job_limits.cpp
   LIBS ogskel_proto_convert ogskel_proto ogskel_core absl::str_format Threads::Threads)
 target_include_directories(job_fuzzer PRIVATE ${PROJECT_SOURCE_DIR}/server/src
                                               ${PROJECT_SOURCE_DIR}/server/include)
