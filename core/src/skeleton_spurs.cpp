@@ -1,18 +1,12 @@
 #include "ogskel/core/skeleton_spurs.h"
 
 #include <algorithm>
-#include <cmath>
 #include <tuple>
 #include <vector>
 
+#include "geometry.h"
+
 namespace ogskel {
-namespace {
-
-double Distance(const std::array<double, 3>& a, const std::array<double, 3>& b) {
-  return std::hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
-}
-
-}  // namespace
 
 void PruneSkeletonSpurs(const SpurOptions& options, Skeleton* skeleton) {
   if (options.min_reach <= 0) return;
@@ -44,7 +38,7 @@ void PruneSkeletonSpurs(const SpurOptions& options, Skeleton* skeleton) {
         x = next;
       }
       if (adj[x].size() < 3) continue;  // a path, not a branch
-      const double reach = Distance(sk.nodes[t].position, sk.nodes[x].position);
+      const double reach = geometry::Distance(sk.nodes[t].position, sk.nodes[x].position);
       if (reach < options.min_reach * sk.nodes[x].radius) spurs.push_back({reach, t, std::move(chain), x});
     }
     if (spurs.empty()) break;
