@@ -13,6 +13,7 @@ add_library(ogskel_core
   src/neighbor_graph.cpp
   src/reeb_graph.cpp
   src/sample_geometry.cpp
+  src/inward_normals.cpp
   src/reeb_cleanup.cpp
   src/embedding.cpp
   src/skeleton_spurs.cpp

@@ -13,44 +13,11 @@
 #include "ogskel/core/neighbor_graph.h"
 #include "ogskel/core/reeb_graph.h"
 #include "ogskel/core/working_points.h"
-#include "sample_geometry.h"
+#include "inward_normals.h"
 
 namespace ogskel {
 
 using geometry::Vec3;
-
-// Inward unit normals: the least-variance direction of each sample's
-// neighbourhood, turned towards the centroid of its piece.
-inline std::vector<Vec3> InwardNormals(const WorkingPoints& points, const NeighborGraph& g, const ReebGraph& r) {
-  using sample_geometry::Centroid;
-  std::vector<Vec3> normal(points.size(), Vec3{0, 0, 0});
-  for (std::uint32_t v : r.Nodes()) {
-    const Vec3 c = Centroid(points, r.members(v));
-    for (std::uint32_t s : r.members(v)) {
-      // The sample and its graph neighbours (hood(0) = s), without a
-      // temporary list: the same sums in the same order as Centroid and a
-      // covariance pass over {s, neighbours...}.
-      const std::uint32_t first = g.offset[s];
-      const std::uint32_t count = g.offset[s + 1] - first + 1;
-      if (count < 3) continue;
-      auto hood = [&](std::uint32_t i) -> const Vec3& {
-        return points.position[i == 0 ? s : g.neighbor[first + i - 1]];
-      };
-      Vec3 m{0, 0, 0};
-      for (std::uint32_t i = 0; i < count; ++i) m = geometry::Add(m, hood(i));
-      m = geometry::Scale(m, 1.0 / double(count));
-      std::array<double, 6> cov{0, 0, 0, 0, 0, 0};
-      for (std::uint32_t i = 0; i < count; ++i) {
-        geometry::AddOuter(geometry::Sub(hood(i), m), &cov);
-      }
-      // A normal to about 1e-4 rad is plenty for an inside test.
-      Vec3 n = geometry::SymmetricEigen(cov, 1e-8).vectors[0];
-      if (geometry::Dot(n, geometry::Sub(c, points.position[s])) < 0) n = geometry::Scale(n, -1);
-      normal[s] = n;
-    }
-  }
-  return normal;
-}
 
 // Generalized winding number of the sampled surface (Jacobson et al. 2013;
 // Barill et al. 2018 for the far-field sum): each sample is a disc of area
