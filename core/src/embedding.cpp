@@ -7,6 +7,7 @@
 #include "absl/status/status.h"
 #include "geometry.h"
 #include "kd_tree.h"
+#include "sample_geometry.h"
 #include "winding.h"
 
 namespace ogskel {
@@ -41,13 +42,28 @@ class MedialPlacer {
   // surface, and the axis is about 2.8 times deeper; a full ring's centroid is
   // already about as deep as its axis.
   static constexpr double kDeeper = 2.0;
+  // A circle through a cross-section's arc is trusted when its RMS residual
+  // is below this share of its radius (a scanned tube: a few percent).
+  static constexpr double kCircleResidual = 0.15;
+  // Inside, for a node's new position: a winding number of at least this
+  // share of MedianWinding() (half way between outside and the centres').
+  static constexpr double kPlaceInside = 0.5;
+  // Inside, for edges and the points they are bent through: at least this
+  // share of the median winding number at the placed nodes, stricter than
+  // kPlaceInside. Near a noisy or sparse surface, and in the air between
+  // close parts (fingers, toes), the winding number drifts towards 0.5 while
+  // a body's inside stays near 1.
+  static constexpr double kBendInside = 0.9;
+  // A segment is tested at this many - 1 interior points, a tenth of its
+  // length apart.
+  static constexpr int kSegmentChecks = 10;
 
   // `centres`: the nodes' centroids, inside the shape: the median winding
   // number there says how closed the scan is.
   MedialPlacer(const WorkingPoints& points, const NeighborGraph& graph, const ReebGraph& reeb,
                std::vector<Vec3> centres)
       : points_(points), graph_(graph), reeb_(reeb), centres_(std::move(centres)),
-        surface_(KeptPositions(points, graph)), tree_(surface_) {}
+        kept_(KeptSamples(graph)), surface_(Positions(points, kept_)), tree_(surface_) {}
 
   // A 5 x 5 x 5 grid over the box, then a 3 x 3 x 3 one around its best point
   // at a fifth of the step; the radius becomes the distance from there to the
@@ -55,9 +71,74 @@ class MedialPlacer {
   // was scanned). Sets with fewer than 16 samples, or collinear or coplanar
   // ones (they bound no inside), keep their position and radius.
   void Place(const std::vector<std::uint32_t>& samples, Vec3* position, double* radius) const {
-    if (samples.size() < 16) return;
+    const double start_d = std::sqrt(tree_.NearestOne(*position, kNone).first);
+    const auto [best, best_d] = Deepest(samples, *position, start_d, kPlaceInside * MedianWinding());
+    // Only a clearly deeper point is taken: a tube's cross-section already has
+    // its centroid on the axis, and small moves there would only make the
+    // chain zigzag where pieces meet a junction.
+    if (best_d > start_d && best_d >= kDeeper * start_d) {
+      *position = best;
+      *radius = best_d;
+    }
+  }
+
+  // The median winding number at the given points (the placed nodes: on a
+  // one-sided view's axis it is about 0.5, at its centroids more).
+  double MedianWindingAt(const std::vector<Vec3>& at) const {
+    const WindingNumber& winding = Winding();
+    std::vector<double> w;
+    for (const Vec3& q : at) w.push_back(winding.At(q));
+    if (w.empty()) return MedianWinding();
+    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+    return std::clamp(w[w.size() / 2], 0.25, 1.0);
+  }
+
+  // False when the kept samples are collinear or coplanar: they bound no
+  // inside, and no edge can leave it.
+  bool BoundsVolume() const {
+    if (kept_.size() < 16) return false;
+    const auto eig = geometry::SymmetricEigen(MomentsOfSamples(points_, kept_).cov);
+    return eig.values[0] > 1e-6 * eig.values[2];
+  }
+
+  // Where the straight segment a-b leaves the shape between its ends: the
+  // depth (distance to the nearest sample) of its test point with the lowest
+  // winding number below `inside`, or -1 when there is none.
+  double Leaves(const Vec3& a, const Vec3& b, double inside) const {
+    const WindingNumber& winding = Winding();
+    double lowest = inside, depth = -1;
+    for (int t = 1; t < kSegmentChecks; ++t) {
+      const Vec3 q = geometry::Add(a, geometry::Scale(geometry::Sub(b, a), double(t) / kSegmentChecks));
+      const double w = winding.At(q);
+      if (w < lowest) {
+        lowest = w;
+        depth = std::sqrt(tree_.NearestOne(q, kNone).first);
+      }
+    }
+    return depth;
+  }
+
+  // A point near the middle of a-b where the winding number is at least
+  // `inside`: the deepest such point of the cube around the midpoint as wide
+  // as the segment is long (a chord across a concave corner has the corner
+  // within it); its depth, or 0 when no candidate qualifies.
+  std::pair<Vec3, double> InsideNearMiddle(const Vec3& a, const Vec3& b, double inside) const {
+    const Vec3 mid = geometry::Scale(geometry::Add(a, b), 0.5);
+    const double half = 0.5 * geometry::Distance(a, b);
+    const Vec3 lo{mid[0] - half, mid[1] - half, mid[2] - half};
+    const Vec3 hi{mid[0] + half, mid[1] + half, mid[2] + half};
+    return DeepestInBox(lo, hi, mid, 0, inside);
+  }
+
+ private:
+  // The deepest point inside the shape among the candidates of the samples'
+  // box that are deeper than start_d (and the circle through them), or
+  // {start, start_d} when there is none.
+  std::pair<Vec3, double> Deepest(const std::vector<std::uint32_t>& samples, const Vec3& start,
+                                  double start_d, double inside) const {
+    if (samples.size() < 16) return {start, start_d};
     const auto eig = geometry::SymmetricEigen(MomentsOfSamples(points_, samples).cov);
-    if (!(eig.values[0] > 1e-6 * eig.values[2])) return;
+    if (!(eig.values[0] > 1e-6 * eig.values[2])) return {start, start_d};
     Vec3 lo = points_.position[samples[0]], hi = lo;
     for (std::uint32_t s : samples) {
       for (int a = 0; a < 3; ++a) {
@@ -65,8 +146,33 @@ class MedialPlacer {
         hi[a] = std::max(hi[a], points_.position[s][a]);
       }
     }
-    const Vec3 start = *position;
-    const double start_d = std::sqrt(tree_.NearestOne(start, kNone).first);
+    auto [best, best_d] = DeepestInBox(lo, hi, start, start_d, inside);
+    const WindingNumber& winding = Winding();
+    // A one-sided view of a thick part sees an arc of its cross-section, and
+    // the axis may lie outside the arc's bounding box (an arc under half a
+    // circle): the centre of the circle through the arc is then the better
+    // candidate (the "circle fits for one-sided views" of
+    // algorithm-notes.md Sec. 7). Only a circle that fits well and is no
+    // larger than the samples' extent (an arc of at least about 60 degrees)
+    // is trusted; a flat patch fits a huge circle far outside the shape.
+    const sample_geometry::Circle circle = sample_geometry::FitCircle(points_, samples);
+    const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+    if (circle.fits && circle.residual < kCircleResidual && circle.radius <= extent) {
+      const double d = std::sqrt(tree_.NearestOne(circle.centre, kNone).first);
+      if (d > best_d && winding.At(circle.centre) >= inside) {
+        best_d = d;
+        best = circle.centre;
+      }
+    }
+    return {best, best_d};
+  }
+
+  // The deepest point of a 5 x 5 x 5 grid over the box lo..hi, refined once
+  // on a 3 x 3 x 3 grid a fifth of the step wide around it, that is deeper
+  // than start_d and where the winding number is at least `inside`; or
+  // {start, start_d}.
+  std::pair<Vec3, double> DeepestInBox(const Vec3& lo, const Vec3& hi, const Vec3& start, double start_d,
+                                       double inside) const {
     const WindingNumber& winding = Winding();
     Vec3 best = start;
     double best_d = start_d;
@@ -97,7 +203,7 @@ class MedialPlacer {
       std::stable_sort(candidates.begin(), candidates.end(),
                        [](const Candidate& a, const Candidate& b) { return a.d > b.d; });
       for (const Candidate& c : candidates) {
-        if (winding.At(c.q) >= inside_) {
+        if (winding.At(c.q) >= inside) {
           best_d = c.d;
           best = c.q;
           break;
@@ -106,18 +212,17 @@ class MedialPlacer {
       centre = best;
       step = geometry::Scale(step, 1.0 / kSteps);
     }
-    // Only a clearly deeper point is taken: a tube's cross-section already has
-    // its centroid on the axis, and small moves there would only make the
-    // chain zigzag where pieces meet a junction.
-    if (best_d >= kDeeper * start_d) {
-      *position = best;
-      *radius = best_d;
-    }
+    return {best, best_d};
   }
 
- private:
   // The winding number is built on the first search (most runs on tubular
   // shapes need few): inward normals, then the median at the centres.
+  // The winding number at the median centre: about 1 for a closed scan, 0.5
+  // for a one-sided one (clamped to 0.25 .. 1); "inside" is relative to it.
+  double MedianWinding() const {
+    Winding();
+    return median_;
+  }
   const WindingNumber& Winding() const {
     if (!winding_) {
       inward_ = InwardNormals(points_, graph_, reeb_);
@@ -125,16 +230,21 @@ class MedialPlacer {
       std::vector<double> w;
       for (const Vec3& c : centres_) w.push_back(winding_->At(c));
       std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
-      inside_ = 0.5 * std::clamp(w[w.size() / 2], 0.25, 1.0);
+      median_ = std::clamp(w[w.size() / 2], 0.25, 1.0);
     }
     return *winding_;
   }
 
-  static std::vector<KdTree::Point> KeptPositions(const WorkingPoints& points, const NeighborGraph& graph) {
-    std::vector<KdTree::Point> out;
-    for (std::uint32_t s = 0; s < points.size(); ++s) {
-      if (!graph.stray[s]) out.push_back(points.position[s]);
+  static std::vector<std::uint32_t> KeptSamples(const NeighborGraph& graph) {
+    std::vector<std::uint32_t> out;
+    for (std::uint32_t s = 0; s < graph.size(); ++s) {
+      if (!graph.stray[s]) out.push_back(s);
     }
+    return out;
+  }
+  static std::vector<KdTree::Point> Positions(const WorkingPoints& points, const std::vector<std::uint32_t>& ids) {
+    std::vector<KdTree::Point> out;
+    for (std::uint32_t s : ids) out.push_back(points.position[s]);
     return out;
   }
 
@@ -142,12 +252,62 @@ class MedialPlacer {
   const NeighborGraph& graph_;
   const ReebGraph& reeb_;
   std::vector<Vec3> centres_;
+  std::vector<std::uint32_t> kept_;  // non-stray samples, the tree's points
   std::vector<KdTree::Point> surface_;
   KdTree tree_;
   mutable std::vector<Vec3> inward_;
   mutable std::optional<WindingNumber> winding_;
-  mutable double inside_ = 0;
+  mutable double median_ = 0;  // winding number at the median centre
 };
+
+// Beyond the paper: an edge whose straight segment leaves the shape (between
+// a junction and a limb across a concave part, or a one-sided view's arc)
+// goes through an inside point near its middle instead, at most
+// kMaxBends times over. Edges shorter than two sample spacings are left as
+// they are: they cannot pass anything the sampling resolves.
+void BendOutsideEdges(const MedialPlacer& medial, double spacing, Skeleton* sk) {
+  constexpr int kMaxBends = 8;
+  // The point a bend goes through must be at least this share as deep as the
+  // segment where its winding number is lowest. A segment that leaves through
+  // the surface is shallow there; one on the axis of a tube whose surface has
+  // a hole is deep (about the radius) and only seems to leave, and the point
+  // it would be bent through lies off the axis, shallower.
+  constexpr double kShallowest = 0.5;
+  struct Work {
+    std::array<std::uint32_t, 2> edge;
+    int bends;
+  };
+  if (!medial.BoundsVolume()) return;
+  std::vector<Vec3> placed;
+  for (const SkeletonNode& n : sk->nodes) placed.push_back(n.position);
+  const double inside = MedialPlacer::kBendInside * medial.MedianWindingAt(placed);
+  std::vector<Work> work;
+  for (auto it = sk->edges.rbegin(); it != sk->edges.rend(); ++it) work.push_back({*it, 0});
+  std::vector<std::array<std::uint32_t, 2>> out;
+  while (!work.empty()) {
+    const Work w = work.back();
+    work.pop_back();
+    const Vec3 a = sk->nodes[w.edge[0]].position, b = sk->nodes[w.edge[1]].position;
+    const double low = w.bends < kMaxBends && geometry::Distance(a, b) > 2 * spacing ? medial.Leaves(a, b, inside) : -1;
+    if (low >= 0) {
+      const auto [q, depth] = medial.InsideNearMiddle(a, b, inside);
+      if (depth > 0 && depth >= kShallowest * low) {
+        SkeletonNode mid;
+        mid.position = q;
+        mid.radius = depth;
+        const auto id = static_cast<std::uint32_t>(sk->nodes.size());
+        sk->nodes.push_back(mid);
+        // Depth first, the first half first: node ids follow the edges' order.
+        work.push_back({{std::min(id, w.edge[1]), std::max(id, w.edge[1])}, w.bends + 1});
+        work.push_back({{std::min(w.edge[0], id), std::max(w.edge[0], id)}, w.bends + 1});
+        continue;
+      }
+    }
+    out.push_back(w.edge);
+  }
+  std::sort(out.begin(), out.end());
+  sk->edges = std::move(out);
+}
 
 }  // namespace
 
@@ -233,6 +393,8 @@ absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree
     }
     std::sort(sk.edges.begin(), sk.edges.end());
   }
+  if (medial && options.bend_edges) BendOutsideEdges(*medial, graph.median_spacing, &sk);
+  if (control && control->cancelled()) return Cancelled();
   if (compute_labels) {
     sk.point_labels.assign(cloud.size, kNone);
     for (std::uint32_t s = 0; s < points.size(); ++s) {

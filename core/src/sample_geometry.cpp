@@ -55,8 +55,9 @@ double MinDistance(const WorkingPoints& points, const std::vector<std::uint32_t>
   return std::sqrt(best);
 }
 
-double CircleResidual(const WorkingPoints& points, const std::vector<std::uint32_t>& samples) {
-  if (samples.size() < 3) return 9;
+Circle FitCircle(const WorkingPoints& points, const std::vector<std::uint32_t>& samples) {
+  Circle out;
+  if (samples.size() < 3) return out;
   const Vec3 c = Centroid(points, samples);
   const auto eig = geometry::SymmetricEigen(Covariance(points, samples, c));
   const Vec3 &e1 = eig.vectors[2], &e2 = eig.vectors[1];
@@ -79,7 +80,7 @@ double CircleResidual(const WorkingPoints& points, const std::vector<std::uint32
            m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
   };
   const double det = det3(a);
-  if (!(std::abs(det) > 1e-300)) return 9;
+  if (!(std::abs(det) > 1e-300)) return out;
   double sol[3];
   for (int col = 0; col < 3; ++col) {
     double m[3][3];
@@ -89,14 +90,23 @@ double CircleResidual(const WorkingPoints& points, const std::vector<std::uint32
     sol[col] = det3(m) / det;
   }
   const double cx = -sol[0] / 2, cy = -sol[1] / 2, r2 = cx * cx + cy * cy - sol[2];
-  if (!(r2 > 0)) return 9;
+  if (!(r2 > 0)) return out;
   const double r = std::sqrt(r2);
   double sum2 = 0;
   for (const auto& [x, y] : xy) {
     const double e = std::hypot(x - cx, y - cy) - r;
     sum2 += e * e;
   }
-  return std::sqrt(sum2 / double(xy.size())) / r;
+  out.fits = true;
+  out.centre = geometry::Add(c, geometry::Add(geometry::Scale(e1, cx), geometry::Scale(e2, cy)));
+  out.radius = r;
+  out.residual = std::sqrt(sum2 / double(xy.size())) / r;
+  return out;
+}
+
+double CircleResidual(const WorkingPoints& points, const std::vector<std::uint32_t>& samples) {
+  const Circle circle = FitCircle(points, samples);
+  return circle.fits ? circle.residual : 9;
 }
 
 double SegmentDistance(const Vec3& p0, const Vec3& p1, const Vec3& q0, const Vec3& q1) {

@@ -32,8 +32,19 @@ double Spread(const WorkingPoints& points, const std::vector<std::uint32_t>& sam
 double MinDistance(const WorkingPoints& points, const std::vector<std::uint32_t>& a,
                    const std::vector<std::uint32_t>& b);
 
-// RMS residual of a least-squares circle (Kasa fit) in the best-fit plane of
-// the samples, relative to the circle's radius; 9 when no circle fits.
+// A least-squares circle (Kasa fit) in the best-fit plane of the samples:
+// its centre in space (in the plane through the samples' centroid), radius,
+// and RMS residual relative to the radius. `fits` is false for fewer than 3
+// samples or when no circle fits (collinear samples).
+struct Circle {
+  bool fits = false;
+  Vec3 centre{0, 0, 0};
+  double radius = 0;
+  double residual = 9;
+};
+Circle FitCircle(const WorkingPoints& points, const std::vector<std::uint32_t>& samples);
+
+// FitCircle's relative residual; 9 when no circle fits.
 double CircleResidual(const WorkingPoints& points, const std::vector<std::uint32_t>& samples);
 
 // Shortest distance between the segments p0-p1 and q0-q1.

@@ -7,6 +7,8 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <numbers>
+#include <random>
 #include <set>
 #include <vector>
 
@@ -228,6 +230,107 @@ TEST(EmbedReebGraph, OnAScanWeightsCountTheLabelledPoints) {
     for (std::uint32_t k = s.points.first[smp]; k < s.points.first[smp + 1]; ++k) {
       ASSERT_EQ(sk->point_labels[s.tree.sorted_points[k]], l) << "sample " << smp;
     }
+  }
+}
+
+// An L of two capsules (radius 1, axes from the origin to (6, 0, 0) and to
+// (0, 6, 0)), its closed surface sampled on a jittered grid, or only the part
+// facing a scanner on +z (normal z >= -0.2). Three Reeb nodes: the arms
+// (x > 2, y > 2), joined by one edge, and the corner between them: the
+// straight chord between the arms' nodes crosses the air inside the corner.
+struct ElbowCase {
+  Cloud cloud;
+  Octree order;
+  WorkingPoints points;
+  NeighborGraph graph;
+  ReebGraph reeb;
+
+  static double AxisDistance(const Vec3& p) {
+    auto to_segment = [&](int axis) {
+      Vec3 q{0, 0, 0};
+      q[axis] = std::clamp(p[axis], 0.0, 6.0);
+      return std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]);
+    };
+    return std::min(to_segment(0), to_segment(1));
+  }
+
+  explicit ElbowCase(bool one_sided) {
+    std::vector<Vec3> pos;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> jitter(-0.02, 0.02);
+    // Points on each capsule's surface: rings along the axis and two caps,
+    // kept when outside the other capsule.
+    for (int axis = 0; axis < 2; ++axis) {
+      const int u = 1 - axis, v = 2;
+      for (int i = -10; i <= 70; ++i) {
+        const double t = 0.1 * i;  // along the axis; beyond [0, 6]: the caps
+        const double along = std::clamp(t, 0.0, 6.0);
+        const double cap = t < 0 ? -t : t > 6 ? t - 6 : 0;
+        const double r = std::sqrt(std::max(0.0, 1 - cap * cap));
+        const int count = std::max(1, int(std::round(63 * r)));
+        for (int k = 0; k < count; ++k) {
+          const double phi = 2 * std::numbers::pi * (k + 0.5 * (i & 1)) / count;
+          Vec3 p{0, 0, 0};
+          p[axis] = t;
+          p[u] = r * std::cos(phi) + jitter(rng);
+          p[v] = r * std::sin(phi) + jitter(rng);
+          Vec3 q{0, 0, 0};  // the other capsule's nearest axis point
+          q[1 - axis] = std::clamp(p[1 - axis], 0.0, 6.0);
+          if (std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) < 1 - 1e-9) continue;
+          Vec3 centre{0, 0, 0};
+          centre[axis] = along;
+          const Vec3 n{p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]};
+          if (one_sided && n[2] < -0.2 * std::hypot(n[0], n[1], n[2])) continue;
+          pos.push_back(p);
+        }
+      }
+    }
+    points = testing_util::HandPoints(pos);
+    for (const Vec3& p : pos) {
+      for (double x : p) cloud.push_back(static_cast<float>(x));
+    }
+    order = testing_util::IdentityOrder(pos.size());
+    auto g = BuildNeighborGraph(points, NeighborGraphOptions{}, nullptr);
+    EXPECT_TRUE(g.ok());
+    graph = *std::move(g);
+    std::vector<std::uint32_t> arm_x, arm_y, corner;
+    for (std::uint32_t s = 0; s < pos.size(); ++s) {
+      (pos[s][0] > 2 ? arm_x : pos[s][1] > 2 ? arm_y : corner).push_back(s);
+    }
+    const std::uint32_t x = reeb.AddNode(arm_x, 0);
+    const std::uint32_t y = reeb.AddNode(arm_y, 1);
+    reeb.AddNode(corner, 2);
+    reeb.AddEdge(x, y);
+  }
+
+  // The largest distance from the L's axis along the skeleton's edges.
+  double WorstEdgeDistance(bool bend) const {
+    EmbeddingOptions o;
+    o.boundary_nodes = false;  // the chord itself
+    o.bend_edges = bend;
+    auto sk = EmbedReebGraph(View(cloud), order, points, graph, reeb, o, false, nullptr);
+    EXPECT_TRUE(sk.ok()) << sk.status();
+    if (!sk.ok()) return 1e9;
+    double worst = 0;
+    for (const auto& [a, b] : sk->edges) {
+      const Vec3 p = sk->nodes[a].position, q = sk->nodes[b].position;
+      for (int t = 0; t <= 50; ++t) {
+        const Vec3 x{p[0] + (q[0] - p[0]) * t / 50, p[1] + (q[1] - p[1]) * t / 50, p[2] + (q[2] - p[2]) * t / 50};
+        worst = std::max(worst, AxisDistance(x));
+      }
+    }
+    return worst;
+  }
+};
+
+TEST(EmbedReebGraph, EdgesThatLeaveTheShapeAreBentThroughIt) {
+  for (bool one_sided : {false, true}) {
+    SCOPED_TRACE(one_sided ? "one-sided" : "closed");
+    const ElbowCase c(one_sided);
+    // Without bending, the chord leaves the capsules (radius 1) ...
+    EXPECT_GT(c.WorstEdgeDistance(false), 1.2);
+    // ... with it, the path stays inside.
+    EXPECT_LT(c.WorstEdgeDistance(true), 1.0);
   }
 }
 

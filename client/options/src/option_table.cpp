@@ -85,6 +85,8 @@ const std::vector<OptionInfo>& OptionTable() {
        OGSKEL_OPTION_FIELD(embedding.boundary_nodes), "a node where two pieces meet, on every edge"},
       {"embedding.medial_nodes", "embedding_medial_nodes", OptionType::kBool,
        OGSKEL_OPTION_FIELD(embedding.medial_nodes), "nodes at the deepest inside point of their piece"},
+      {"embedding.bend_edges", "embedding_bend_edges", OptionType::kBool,
+       OGSKEL_OPTION_FIELD(embedding.bend_edges), "edges that leave the shape go through an inside point"},
       {"compute_labels", "compute_labels", OptionType::kBool, OGSKEL_OPTION_FIELD(compute_labels),
        "label each point with the node that absorbed it", "return_labels", true},
   };

@@ -30,6 +30,10 @@ struct EmbeddingOptions {
   // the medial axis. Found on a 5^3 grid refined once; the node's radius is
   // then the distance to the nearest sample. Valid: true / false.
   bool medial_nodes = true;
+  // Beyond the paper: an edge whose segment leaves the shape (by the winding
+  // number, tested at nine points) is bent through the deepest inside point
+  // near its middle, twice at most. Needs medial_nodes. Valid: true / false.
+  bool bend_edges = true;
 };
 
 // EmbedReebGraph: one node per alive Reeb node at the point-weighted centroid
