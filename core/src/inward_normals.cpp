@@ -32,6 +32,10 @@ std::array<double, 6> Covariance(const RingMoments& m) {
   return cov;
 }
 
+// See PlaneNormals: the least eigenvalue over the middle one below which a
+// 1-ring is flat enough.
+constexpr double kFlat = 1e-2;
+
 // Unoriented normals, for the samples marked in `wanted`: the least-variance
 // direction of the sample's 1-ring, or of its 2-ring (the 1-rings of the
 // sample and its neighbours, about 4 times as many points) where that is the
@@ -59,6 +63,12 @@ std::vector<Vec3> PlaneNormals(const WorkingPoints& points, const NeighborGraph&
     if (!wanted[s] || ring[s].count < 3) continue;
     // A normal to about 1e-4 rad is plenty for an inside test.
     const geometry::Eigen3 one = geometry::SymmetricEigen(Covariance(ring[s]), 1e-8);
+    // A 1-ring this flat already gives the normal to within a few degrees
+    // (most samples of a clean scan): the 2-ring is not needed.
+    if (one.values[0] < kFlat * one.values[1]) {
+      normal[s] = one.vectors[0];
+      continue;
+    }
     RingMoments two = ring[s];
     for (std::uint32_t e = g.offset[s]; e < g.offset[s + 1]; ++e) {
       const RingMoments& m = ring[g.neighbor[e]];
