@@ -99,6 +99,12 @@ bool HasNormal(const Vec3& n) { return geometry::Dot(n, n) > 0; }
 
 }  // namespace
 
+std::vector<Vec3> TangentNormals(const WorkingPoints& points, const NeighborGraph& g) {
+  std::vector<char> kept(points.size(), 0);
+  for (std::size_t s = 0; s < points.size(); ++s) kept[s] = !g.stray[s];
+  return PlaneNormals(points, g, kept);
+}
+
 std::vector<Vec3> InwardNormals(const WorkingPoints& points, const NeighborGraph& g, const ReebGraph& r) {
   const std::size_t n = points.size();
   // Where each sample's own Reeb piece says "in": towards the piece's
@@ -113,7 +119,14 @@ std::vector<Vec3> InwardNormals(const WorkingPoints& points, const NeighborGraph
       member[s] = 1;
     }
   }
-  std::vector<Vec3> normal = PlaneNormals(points, g, member);
+  std::vector<Vec3> normal(n, Vec3{0, 0, 0});
+  if (g.normal.size() == n) {
+    for (std::size_t s = 0; s < n; ++s) {
+      if (member[s]) normal[s] = g.normal[s];
+    }
+  } else {
+    normal = PlaneNormals(points, g, member);
+  }
   // Prim's algorithm from the lowest-numbered sample of each tree. A step is
   // one 64-bit key, the cost's float bits (non-negative floats order as their
   // bits do) above the sample id, so ties go to the lower id and the result

@@ -11,9 +11,14 @@
 
 namespace ogskel {
 
+// TangentNormals: NeighborGraph::normal for every kept sample of `graph`
+// (its other fields filled).
+std::vector<geometry::Vec3> TangentNormals(const WorkingPoints& points, const NeighborGraph& graph);
+
 // InwardNormals: the least-variance direction of each sample's neighbourhood
-// (the sample and its neighbour-graph neighbours), oriented consistently over
-// the neighbour graph and turned inwards.
+// (the sample and its neighbour-graph neighbours; NeighborGraph::normal, or
+// TangentNormals when the graph has none), for the samples of the Reeb
+// pieces, oriented consistently over the neighbour graph and turned inwards.
 //
 // Orientation follows Hoppe et al. 1992 (Surface reconstruction from
 // unorganized points, Sec. 3.3): a minimum spanning tree of the neighbour

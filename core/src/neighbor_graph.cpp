@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "absl/status/status.h"
+#include "inward_normals.h"
 #include "kd_tree.h"
 #include "point_grid.h"
 
@@ -159,6 +160,8 @@ absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
           std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2])));
     }
   }
+  if (control && control->cancelled()) return Cancelled();
+  g.normal = TangentNormals(points, g);
   return g;
 }
 

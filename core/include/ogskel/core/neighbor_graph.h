@@ -10,6 +10,7 @@
 // skeletonizers use the same rule).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -43,6 +44,11 @@ struct NeighborGraph {
   std::vector<std::uint32_t> offset;  // size() + 1
   std::vector<std::uint32_t> neighbor;
   std::vector<float> length;        // |p_i - p_j| per entry
+  // Per sample: the unit normal of its tangent plane, unoriented (the
+  // least-variance direction of its 1-ring, or 2-ring where that is the
+  // flatter fit), (0, 0, 0) for strays and samples with fewer than two
+  // neighbours. The winding number orients them (inward normals).
+  std::vector<std::array<double, 3>> normal;
 
   std::size_t size() const { return spacing.size(); }
   std::uint32_t degree(std::uint32_t i) const { return offset[i + 1] - offset[i]; }
