@@ -88,9 +88,7 @@ class MedialPlacer {
     const WindingNumber& winding = Winding();
     std::vector<double> w;
     for (const Vec3& q : at) w.push_back(winding.At(q));
-    if (w.empty()) return MedianWinding();
-    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
-    return std::clamp(w[w.size() / 2], 0.25, 1.0);
+    return w.empty() ? MedianWinding() : ClampedMedian(std::move(w));
   }
 
   // False when the kept samples are collinear or coplanar: they bound no
@@ -215,22 +213,26 @@ class MedialPlacer {
     return {best, best_d};
   }
 
-  // The winding number is built on the first search (most runs on tubular
-  // shapes need few): inward normals, then the median at the centres.
   // The winding number at the median centre: about 1 for a closed scan, 0.5
   // for a one-sided one (clamped to 0.25 .. 1); "inside" is relative to it.
   double MedianWinding() const {
     Winding();
     return median_;
   }
+  // The median of w, clamped to 0.25 .. 1 (w not empty).
+  static double ClampedMedian(std::vector<double> w) {
+    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+    return std::clamp(w[w.size() / 2], 0.25, 1.0);
+  }
+  // The winding number is built on the first search (most runs on tubular
+  // shapes need few): inward normals, then the median at the centres.
   const WindingNumber& Winding() const {
     if (!winding_) {
       inward_ = InwardNormals(points_, graph_, reeb_);
       winding_.emplace(points_, graph_, inward_);
       std::vector<double> w;
       for (const Vec3& c : centres_) w.push_back(winding_->At(c));
-      std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
-      median_ = std::clamp(w[w.size() / 2], 0.25, 1.0);
+      median_ = ClampedMedian(std::move(w));
     }
     return *winding_;
   }

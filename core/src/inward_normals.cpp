@@ -23,12 +23,14 @@ struct RingMoments {
   std::array<double, 6> outer{0, 0, 0, 0, 0, 0};  // sum of (p_j - p_s)(p_j - p_s)^T
 };
 
+// Row and column of each entry of an upper-triangle (xx, xy, xz, yy, yz, zz).
+constexpr int kUpper[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
+
 // The covariance of moments taken about some point.
 std::array<double, 6> Covariance(const RingMoments& m) {
   const Vec3 mean = geometry::Scale(m.sum, 1.0 / m.count);
   std::array<double, 6> cov;
-  const int index[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
-  for (int k = 0; k < 6; ++k) cov[k] = m.outer[k] / m.count - mean[index[k][0]] * mean[index[k][1]];
+  for (int k = 0; k < 6; ++k) cov[k] = m.outer[k] / m.count - mean[kUpper[k][0]] * mean[kUpper[k][1]];
   return cov;
 }
 
@@ -77,9 +79,8 @@ std::vector<Vec3> PlaneNormals(const WorkingPoints& points, const NeighborGraph&
       const Vec3 d = geometry::Sub(points.position[g.neighbor[e]], points.position[s]);
       two.count += m.count;
       two.sum = geometry::Add(two.sum, geometry::Add(m.sum, geometry::Scale(d, m.count)));
-      const int index[6][2] = {{0, 0}, {0, 1}, {0, 2}, {1, 1}, {1, 2}, {2, 2}};
       for (int k = 0; k < 6; ++k) {
-        const int i = index[k][0], j = index[k][1];
+        const int i = kUpper[k][0], j = kUpper[k][1];
         two.outer[k] += m.outer[k] + d[i] * m.sum[j] + m.sum[i] * d[j] + m.count * d[i] * d[j];
       }
     }
