@@ -82,6 +82,21 @@ class CodesTest : public ServerTest {
     }
   }
 
+  // WaitServerHasTheCall scrapes until the server serves a call (bounded;
+  // with no other call in flight, the test's own). A client's Write returns
+  // once gRPC has the message, before the server may have seen the call at
+  // all; a call cancelled that early never reaches the service, so it is
+  // neither served nor counted.
+  void WaitServerHasTheCall() {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    for (;;) {
+      absl::StatusOr<std::string> text = HttpGet(server_->metrics_port(), "/metrics");
+      if (text.ok() && Samples::Parse(*text).At("ogskel_jobs_in_flight") >= 1) return;
+      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "the server never saw the call";
+      std::this_thread::yield();
+    }
+  }
+
   // JobCodes are the codes of the job log lines, in order.
   std::vector<std::string> JobCodes(const std::string& log) {
     std::vector<std::string> codes;
@@ -134,6 +149,7 @@ TEST_F(CodesTest, AnUploadItsClientCancelsIsCountedAsCancelledNotAsCut) {
   WaitMemoryUsed(12 * 1000);
   stalled->ctx.TryCancel();
   EXPECT_EQ(stalled->Finish().error_code(), grpc::CANCELLED);
+  ScrapeIdle();  // so that the next call is the only one in flight
   const std::vector<float> xyz = Scan(synthetic::Shape::kTube, 20000, 4);
   for (int round = 0; round < 5; ++round) {
     grpc::ClientContext ctx;
@@ -143,13 +159,21 @@ TEST_F(CodesTest, AnUploadItsClientCancelsIsCountedAsCancelledNotAsCut) {
     int written = 0;
     for (const auto& m : Messages(xyz, 7, OptionsMessage())) {
       if (!writer->Write(m)) break;
-      if (++written == 200 + 300 * round) ctx.TryCancel();
+      if (++written == 200 + 300 * round) {
+        WaitServerHasTheCall();
+        ctx.TryCancel();
+      }
     }
     EXPECT_EQ(writer->Finish().error_code(), grpc::CANCELLED);
+    ScrapeIdle();
   }
   const Samples s = ScrapeIdle();
-  EXPECT_EQ(s.At(JobsKey("CANCELLED")), 6);
-  EXPECT_EQ(s.At(JobsKey("RESOURCE_EXHAUSTED")), 0);
+  std::string counted;
+  for (const auto& [key, value] : s.values) {
+    if (key.rfind("ogskel_jobs_total{", 0) == 0 && value != 0) counted += " " + key + "=" + std::to_string(value);
+  }
+  EXPECT_EQ(s.At(JobsKey("CANCELLED")), 6) << counted;
+  EXPECT_EQ(s.At(JobsKey("RESOURCE_EXHAUSTED")), 0) << counted;
   EXPECT_EQ(gate_.Jobs(), 0);
 }
 
