@@ -67,6 +67,7 @@ bool SetOption(ogskel::SkeletonizeOptions& o, const std::string& assignment) {
   OGSKEL_OPTION("kisses.enabled", kisses.enabled)
   OGSKEL_OPTION("loops.min_width", loops.min_width)
   OGSKEL_OPTION("loops.inside_winding", loops.inside_winding)
+  OGSKEL_OPTION("loops.facing_arcs", loops.facing_arcs)
   OGSKEL_OPTION("bridges.max_gap", bridges.max_gap)
   OGSKEL_OPTION("bridges.max_gap_radii", bridges.max_gap_radii)
   OGSKEL_OPTION("spurs.min_slabs", spurs.min_slabs)

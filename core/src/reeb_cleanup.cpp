@@ -207,6 +207,27 @@ constexpr double kCoherentGap = 0.3;
 constexpr double kOneSided = 0.75;
 // There, a tunnel must be this many times wider than its branches' radius.
 constexpr double kOneSidedWidth = 2.0;
+// A scan is closed when the winding number inside it is at least this (the
+// suites' closed scans: 0.97-1; their one-sided ones: 0.4-0.77).
+constexpr double kClosedScan = 0.9;
+
+// How much pieces a and b face each other: the least, over the two, of the
+// mean inward normal's component towards the other's centroid. An arc's
+// normals add up towards its centre of curvature (a half ring: 2 / pi), a
+// whole ring's cancel (0).
+double Facing(const WorkingPoints& points, const std::vector<Vec3>& inward,
+              const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) {
+  const Vec3 ca = Centroid(points, a), cb = Centroid(points, b);
+  const Vec3 ab = geometry::Sub(cb, ca);
+  const double length = geometry::Norm(ab);
+  if (length == 0 || a.empty() || b.empty()) return 0;
+  auto towards = [&](const std::vector<std::uint32_t>& piece, double sign) {
+    double sum = 0;
+    for (std::uint32_t s : piece) sum += sign * geometry::Dot(inward[s], ab);
+    return sum / (length * static_cast<double>(piece.size()));
+  };
+  return std::min(towards(a, 1), towards(b, -1));
+}
 
 absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& graph,
                            const LoopOptions& options, ReebGraph* reeb, RunControl* control) {
@@ -286,6 +307,16 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
           inside = std::min(inside, winding.At(geometry::Add(c0, geometry::Scale(geometry::Sub(c1, c0), f))));
         }
         spurious = inside > options.inside_winding * closed;
+      }
+      // A hole in a closed scan's surface that cuts a cross-section into two
+      // arcs, too wide for the winding number to see (the segment between
+      // them looks out through the hole): the arcs face each other, while a
+      // tunnel's branches are whole cross-sections. One-sided views are left
+      // out: all their arcs are open, and under noise a tunnel's can face
+      // each other too (a genus-2 scan in bench/topology_eval).
+      if (!spurious && widest.first != kNone && closed >= kClosedScan) {
+        spurious = Facing(points, inward, r.members(widest.first), r.members(widest.second)) >
+                   options.facing_arcs;
       }
       if (!spurious) {
         kept.insert(std::move(key));

@@ -139,6 +139,7 @@ absl::Status ValidateOptions(const SkeletonizeOptions& o) {
       Range("loops.min_width", o.loops.min_width, 0, 100),
       Range("loops.inside_winding", o.loops.inside_winding, 0, 1),
       Range("loops.coherence_residual", o.loops.coherence_residual, 0, 10),
+      Range("loops.facing_arcs", o.loops.facing_arcs, 0, 1),
       Range("bridges.max_gap", o.bridges.max_gap, 0, 1000),
       Range("bridges.max_gap_radii", o.bridges.max_gap_radii, 0, 100),
       Range("spurs.min_slabs", o.spurs.min_slabs, 0, 100),

@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <functional>
 #include <numbers>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,9 +40,14 @@ struct Samples {
 
 // A tube of radius 1 around the axis p(x) = base + x * dir (dir need not be
 // unit; x is the axis parameter), rings every 0.1 in x, 63 samples a ring
-// (0.1 apart), ring angles in `keep` only.
+// (0.1 apart), ring angles in `keep` only. `jitter` moves each sample by up
+// to that fraction of the spacing along the axis and around it (a fixed
+// seed): a scan's samples are not on a grid, and the area the winding number
+// gives a sample (from its 8th neighbour) is too small on one.
 void AddTube(Samples& s, int tag, const Vec3& base, const Vec3& dir, double x0, double x1,
-             const std::function<bool(double x, double angle)>& keep = nullptr) {
+             const std::function<bool(double x, double angle)>& keep = nullptr, double jitter = 0) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> offset(-0.5 * jitter, 0.5 * jitter);
   const double len = std::hypot(dir[0], dir[1], dir[2]);
   const Vec3 a{dir[0] / len, dir[1] / len, dir[2] / len};
   const Vec3 helper = std::abs(a[2]) < 0.9 ? Vec3{0, 0, 1} : Vec3{0, 1, 0};
@@ -55,9 +61,10 @@ void AddTube(Samples& s, int tag, const Vec3& base, const Vec3& dir, double x0, 
     for (int k = 0; k < 63; ++k) {
       const double t = 2 * kPi * k / 63;
       if (keep && !keep(x, t)) continue;
+      const double xj = x + 0.1 * offset(rng), tj = t + 2 * kPi / 63 * offset(rng);
       Vec3 p;
       for (int c = 0; c < 3; ++c) {
-        p[c] = base[c] + x * dir[c] + std::cos(t) * e1[c] + std::sin(t) * e2[c];
+        p[c] = base[c] + xj * dir[c] + std::cos(tj) * e1[c] + std::sin(tj) * e2[c];
       }
       s.pos.push_back(p);
       s.tag.push_back(tag);
@@ -300,19 +307,19 @@ TEST(BridgeGaps, NearestFirstWithoutCycles) {
 
 // ---- SimplifyLoops ---------------------------------------------------------------
 
-// A tube along x (0 .. 20), levels of 1 in x. Between x = 8 and 12, samples
-// with angles in `gap` are missing: there the slabs are two pieces, upper
-// (y > 0) and lower, and the Reeb graph has a loop.
+// A tube along x (0 .. length), levels of 1 in x. Between x = 8 and 12,
+// samples with angles in `gap` are missing: there the slabs are two pieces,
+// upper (y > 0) and lower, and the Reeb graph has a loop.
 struct SlitTube {
   Hand h;
   std::vector<std::uint32_t> upper, lower;
-  explicit SlitTube(const std::function<bool(double angle)>& gap) {
-    AddTube(h.samples, 0, {0, 0, 0}, {1, 0, 0}, 0, 20,
-            [&](double x, double t) { return x < 8 - 1e-9 || x > 12 - 1e-9 || !gap(t); });
+  explicit SlitTube(const std::function<bool(double angle)>& gap, int length = 20, double jitter = 0) {
+    AddTube(h.samples, 0, {0, 0, 0}, {1, 0, 0}, 0, length,
+            [&](double x, double t) { return x < 8 - 1e-9 || x > 12 - 1e-9 || !gap(t); }, jitter);
     h.Finish();
     h.reeb.slab = 1;
     std::vector<std::uint32_t> prev;
-    for (int level = 0; level < 20; ++level) {
+    for (int level = 0; level < length; ++level) {
       auto in_level = [&, level](std::uint32_t i) {
         const double x = h.samples.pos[i][0];
         return x >= level - 1e-9 && x < level + 1 - 1e-9;
@@ -384,6 +391,30 @@ TEST(SimplifyLoops, HoleInTheSurfaceIsMergedByItsWindingNumber) {
   EXPECT_EQ(c.h.reeb.Nodes().size(), 20u);
 }
 
+TEST(SimplifyLoops, ArcsOfAHoleThatFaceEachOtherAreMerged) {
+  // The same hole with the width and winding tests off: the two pieces are
+  // arcs of one cross-section, open towards each other. Jittered samples,
+  // so that the scan counts as closed (on the grid the median winding number
+  // is 0.77).
+  constexpr int kLength = 20;
+  constexpr double kJitter = 0.8;
+  LoopOptions facing_only;
+  facing_only.min_width = 0;
+  facing_only.inside_winding = 1;
+  {
+    SlitTube c([](double t) { return Slit(t, 7); }, kLength, kJitter);
+    LoopOptions off = facing_only;
+    off.facing_arcs = 1;
+    ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, off, &c.h.reeb, nullptr).ok());
+    EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u) << "merged with every test off";
+  }
+  SlitTube c([](double t) { return Slit(t, 7); }, kLength, kJitter);
+  ASSERT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, facing_only, &c.h.reeb, nullptr).ok());
+  EXPECT_TRUE(c.h.reeb.FindLoops().empty());
+  EXPECT_EQ(c.h.reeb.Nodes().size(), static_cast<std::size_t>(kLength));
+}
+
 // Two parallel tubes along x at y = -+d, joined at both ends by a node holding
 // both: a tunnel of the shape.
 struct TwoTubes {
@@ -418,13 +449,19 @@ struct TwoTubes {
 };
 
 TEST(SimplifyLoops, WideTunnelIsKept) {
-  // Tube surfaces 3 apart (21 spacings), the space between them empty.
-  TwoTubes c(2.5);
-  ASSERT_EQ(c.h.reeb.FindLoops().size(), 1u);
-  const std::size_t nodes = c.h.reeb.Nodes().size();
-  ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, nullptr).ok());
-  EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
-  EXPECT_EQ(c.h.reeb.Nodes().size(), nodes);
+  // Tube surfaces 3 apart (21 spacings), the space between them empty; its
+  // branches are whole rings, so they do not face each other either.
+  LoopOptions facing_only;
+  facing_only.min_width = 0;
+  facing_only.inside_winding = 1;
+  for (const LoopOptions& options : {LoopOptions{}, facing_only}) {
+    TwoTubes c(2.5);
+    ASSERT_EQ(c.h.reeb.FindLoops().size(), 1u);
+    const std::size_t nodes = c.h.reeb.Nodes().size();
+    ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, options, &c.h.reeb, nullptr).ok());
+    EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
+    EXPECT_EQ(c.h.reeb.Nodes().size(), nodes);
+  }
 }
 
 TEST(SimplifyLoops, TwoSeparateTubesCloseTogetherAreNotFused) {

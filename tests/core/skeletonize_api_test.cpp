@@ -141,6 +141,8 @@ std::vector<BadOption> BadOptions() {
   add("loops.min_width", [&](O& o) { o.loops.min_width = inf; });
   add("loops.inside_winding", [](O& o) { o.loops.inside_winding = 2; });
   add("loops.coherence_residual", [](O& o) { o.loops.coherence_residual = 11; });
+  add("loops.facing_arcs", [](O& o) { o.loops.facing_arcs = -0.1; });
+  add("loops.facing_arcs", [&](O& o) { o.loops.facing_arcs = nan; });
   add("bridges.max_gap", [](O& o) { o.bridges.max_gap = -1; });
   add("bridges.max_gap", [](O& o) { o.bridges.max_gap = 1001; });
   add("bridges.max_gap_radii", [](O& o) { o.bridges.max_gap_radii = -1; });
@@ -225,11 +227,13 @@ TEST(SkeletonizeApi, BoundaryOptionsAreValid) {
          o.loops.min_width = 0;
          o.loops.inside_winding = 0;
          o.loops.coherence_residual = 0;
+         o.loops.facing_arcs = 0;
        }},
       {"loops max", [](O& o) {
          o.loops.min_width = 100;
          o.loops.inside_winding = 1;
          o.loops.coherence_residual = 10;
+         o.loops.facing_arcs = 1;
        }},
       {"no bridges, no spurs", [](O& o) {
          o.bridges.max_gap = 0;

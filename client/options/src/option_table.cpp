@@ -72,6 +72,8 @@ const std::vector<OptionInfo>& OptionTable() {
        "winding number above which a loop's inside counts as the shape's"},
       {"loops.coherence_residual", "loops_coherence_residual", OptionType::kDouble,
        OGSKEL_OPTION_FIELD(loops.coherence_residual), "merged loop branches must fit a circle this well"},
+      {"loops.facing_arcs", "loops_facing_arcs", OptionType::kDouble,
+       OGSKEL_OPTION_FIELD(loops.facing_arcs), "loop branches facing each other more than this are a hole (1: off)"},
       {"bridges.max_gap", "bridges_max_gap", OptionType::kDouble, OGSKEL_OPTION_FIELD(bridges.max_gap),
        "join components this close, in median spacings (0 = off)"},
       {"bridges.max_gap_radii", "bridges_max_gap_radii", OptionType::kDouble,

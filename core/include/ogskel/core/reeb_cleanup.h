@@ -47,7 +47,11 @@ absl::Status SplitKisses(const WorkingPoints& points, const NeighborGraph& graph
 //    surface, a one-sided view): the generalized winding number (Jacobson et
 //    al. 2013) of the sampled surface, with normals pointing to their piece's
 //    centroid, exceeds inside_winding all along the segment between the two
-//    branches.
+//    branches;
+//  - in a closed scan, loops whose two branches face each other more than
+//    facing_arcs (each one's mean inward normal, towards the other): two arcs
+//    of one cross-section cut by a hole in the surface, where the hole is so
+//    wide that the segment between them looks out through it.
 // Branches are merged only when the merged piece is one cross-section (a
 // least-squares circle fits it within coherence_residual), so two separate
 // tubes are never fused into one.
@@ -59,6 +63,10 @@ struct LoopOptions {
   double inside_winding = 0.3;
   // Valid: 0 .. 10.
   double coherence_residual = 0.3;
+  // Two arcs of one cross-section face each other with 0.3-0.95 (a half
+  // ring: 2 / pi), the branches of the suites' tunnels at most 0.14 (whole
+  // rings: 0). Valid: 0 .. 1; 1 turns the test off.
+  double facing_arcs = 0.25;
 };
 absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& graph,
                            const LoopOptions& options, ReebGraph* reeb, RunControl* control);
