@@ -219,11 +219,6 @@ class MedialPlacer {
     Winding();
     return median_;
   }
-  // The median of w, clamped to 0.25 .. 1 (w not empty).
-  static double ClampedMedian(std::vector<double> w) {
-    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
-    return std::clamp(w[w.size() / 2], 0.25, 1.0);
-  }
   // The winding number is built on the first search (most runs on tubular
   // shapes need few): inward normals, then the median at the centres.
   const WindingNumber& Winding() const {

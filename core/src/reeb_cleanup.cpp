@@ -211,13 +211,12 @@ constexpr double kOneSidedWidth = 2.0;
 // suites' closed scans: 0.97-1; their one-sided ones: 0.4-0.77).
 constexpr double kClosedScan = 0.9;
 
-// How much pieces a and b face each other: the least, over the two, of the
-// mean inward normal's component towards the other's centroid. An arc's
-// normals add up towards its centre of curvature (a half ring: 2 / pi), a
-// whole ring's cancel (0).
-double Facing(const WorkingPoints& points, const std::vector<Vec3>& inward,
-              const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) {
-  const Vec3 ca = Centroid(points, a), cb = Centroid(points, b);
+// How much pieces a and b (centroids ca, cb) face each other: the least,
+// over the two, of the mean inward normal's component towards the other's
+// centroid. An arc's normals add up towards its centre of curvature (a half
+// ring: 2 / pi), a whole ring's cancel (0).
+double Facing(const std::vector<Vec3>& inward, const std::vector<std::uint32_t>& a, const Vec3& ca,
+              const std::vector<std::uint32_t>& b, const Vec3& cb) {
   const Vec3 ab = geometry::Sub(cb, ca);
   const double length = geometry::Norm(ab);
   if (length == 0 || a.empty() || b.empty()) return 0;
@@ -246,8 +245,7 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
     for (std::size_t t = 0; t < nodes.size(); t += step) {
       w.push_back(winding.At(Centroid(points, r.members(nodes[t]))));
     }
-    std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
-    closed = std::clamp(w[w.size() / 2], 0.25, 1.0);
+    closed = ClampedMedian(std::move(w));
   }
   // Loops judged real, by their path and the sizes of its nodes (a merge
   // elsewhere leaves them as they were; one that touches them changes a size).
@@ -298,9 +296,13 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
         const double radius = std::max(Spread(points, r.members(widest.first)), Spread(points, r.members(widest.second)));
         spurious = width < kOneSidedWidth * radius;
       }
+      // The widest pair's centroids, for the winding and facing tests.
+      Vec3 c0{0, 0, 0}, c1{0, 0, 0};
+      if (widest.first != kNone) {
+        c0 = Centroid(points, r.members(widest.first));
+        c1 = Centroid(points, r.members(widest.second));
+      }
       if (!spurious && widest.first != kNone) {
-        const Vec3 c0 = Centroid(points, r.members(widest.first));
-        const Vec3 c1 = Centroid(points, r.members(widest.second));
         double inside = 1e300;
         for (int t = 0; t <= 6; ++t) {
           const double f = 0.2 + 0.1 * t;
@@ -315,7 +317,7 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
       // out: all their arcs are open, and under noise a tunnel's can face
       // each other too (a genus-2 scan in bench/topology_eval).
       if (!spurious && widest.first != kNone && closed >= kClosedScan) {
-        spurious = Facing(points, inward, r.members(widest.first), r.members(widest.second)) >
+        spurious = Facing(inward, r.members(widest.first), c0, r.members(widest.second), c1) >
                    options.facing_arcs;
       }
       if (!spurious) {

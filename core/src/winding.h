@@ -2,6 +2,7 @@
 // alone: inward normals and the generalized winding number.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <map>
@@ -18,6 +19,14 @@
 namespace ogskel {
 
 using geometry::Vec3;
+
+// The median of winding numbers w (not empty), clamped to 0.25 .. 1: about 1
+// inside a closed scan, 0.5 inside a one-sided one, so that "inside" can be
+// judged relative to how closed the scan is.
+inline double ClampedMedian(std::vector<double> w) {
+  std::nth_element(w.begin(), w.begin() + w.size() / 2, w.end());
+  return std::clamp(w[w.size() / 2], 0.25, 1.0);
+}
 
 // Generalized winding number of the sampled surface (Jacobson et al. 2013;
 // Barill et al. 2018 for the far-field sum): each sample is a disc of area
