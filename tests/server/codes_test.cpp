@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <future>
 #include <string>
 #include <thread>
@@ -65,36 +66,47 @@ class CodesTest : public ServerTest {
     return log_;
   }
 
-  // ScrapeIdle scrapes until no call is in flight (bounded): a call's end is
-  // counted before its client has the answer, its reactor deleted just after.
-  Samples ScrapeIdle() {
+  // ScrapeUntil scrapes /metrics until `done` holds for the scrape (a failed
+  // one included: `done` decides what it means), or false after 30 s. `last`
+  // gets the last samples scraped (none for a failed scrape).
+  bool ScrapeUntil(const std::function<bool(const absl::StatusOr<Samples>&)>& done, Samples* last = nullptr) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     for (;;) {
       absl::StatusOr<std::string> text = HttpGet(server_->metrics_port(), "/metrics");
-      EXPECT_TRUE(text.ok()) << text.status();
-      Samples s = Samples::Parse(text.ok() ? *text : "");
-      if (!text.ok() || s.At("ogskel_jobs_in_flight") == 0) return s;
-      if (std::chrono::steady_clock::now() > deadline) {
-        ADD_FAILURE() << "calls stayed in flight";
-        return s;
-      }
+      absl::StatusOr<Samples> scrape =
+          text.ok() ? absl::StatusOr<Samples>(Samples::Parse(*text)) : absl::StatusOr<Samples>(text.status());
+      const bool ok = done(scrape);
+      if (last) *last = scrape.ok() ? *std::move(scrape) : Samples{};
+      if (ok) return true;
+      if (std::chrono::steady_clock::now() > deadline) return false;
       std::this_thread::yield();
     }
   }
 
-  // WaitServerHasTheCall scrapes until the server serves a call (bounded;
-  // with no other call in flight, the test's own). A client's Write returns
-  // once gRPC has the message, before the server may have seen the call at
-  // all; a call cancelled that early never reaches the service, so it is
-  // neither served nor counted.
+  // ScrapeIdle scrapes until no call is in flight: a call's end is counted
+  // before its client has the answer, its reactor deleted just after. A
+  // failed scrape fails the test.
+  Samples ScrapeIdle() {
+    Samples s;
+    const bool idle = ScrapeUntil(
+        [](const absl::StatusOr<Samples>& x) {
+          EXPECT_TRUE(x.ok()) << x.status();
+          return !x.ok() || x->At("ogskel_jobs_in_flight") == 0;
+        },
+        &s);
+    EXPECT_TRUE(idle) << "calls stayed in flight";
+    return s;
+  }
+
+  // WaitServerHasTheCall scrapes until the server serves a call (with no
+  // other call in flight, the test's own); a failed scrape is tried again. A
+  // client's Write returns once gRPC has the message, before the server may
+  // have seen the call at all; a call cancelled that early never reaches the
+  // service, so it is neither served nor counted.
   void WaitServerHasTheCall() {
-    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
-    for (;;) {
-      absl::StatusOr<std::string> text = HttpGet(server_->metrics_port(), "/metrics");
-      if (text.ok() && Samples::Parse(*text).At("ogskel_jobs_in_flight") >= 1) return;
-      ASSERT_LT(std::chrono::steady_clock::now(), deadline) << "the server never saw the call";
-      std::this_thread::yield();
-    }
+    ASSERT_TRUE(ScrapeUntil(
+        [](const absl::StatusOr<Samples>& x) { return x.ok() && x->At("ogskel_jobs_in_flight") >= 1; }))
+        << "the server never saw the call";
   }
 
   // JobCodes are the codes of the job log lines, in order.
@@ -168,10 +180,7 @@ TEST_F(CodesTest, AnUploadItsClientCancelsIsCountedAsCancelledNotAsCut) {
     ScrapeIdle();
   }
   const Samples s = ScrapeIdle();
-  std::string counted;
-  for (const auto& [key, value] : s.values) {
-    if (key.rfind("ogskel_jobs_total{", 0) == 0 && value != 0) counted += " " + key + "=" + std::to_string(value);
-  }
+  const std::string counted = s.NonZero("ogskel_jobs_total{");
   EXPECT_EQ(s.At(JobsKey("CANCELLED")), 6) << counted;
   EXPECT_EQ(s.At(JobsKey("RESOURCE_EXHAUSTED")), 0) << counted;
   EXPECT_EQ(gate_.Jobs(), 0);

@@ -337,14 +337,7 @@ TEST_F(MetricsTest, CancelledAndDeadlineExceededAreCountedByCode) {
     EXPECT_EQ(call(&ctx).error_code(), grpc::DEADLINE_EXCEEDED);
   }
   const Samples s = ScrapeIdle();
-  // Every code that moved, for a failure's message.
-  std::string counted;
-  for (const auto& [key, value] : s.values) {
-    if (key.rfind("ogskel_jobs_total{", 0) == 0 && value != 0) {
-      counted += " " + key + "=" + std::to_string(value);
-    }
-  }
-  SCOPED_TRACE("jobs counted:" + counted);
+  SCOPED_TRACE("jobs counted:" + s.NonZero("ogskel_jobs_total{"));
   EXPECT_EQ(s.At(JobsKey("CANCELLED")), 1);
   EXPECT_EQ(s.At(JobsKey("DEADLINE_EXCEEDED")), 1);
   EXPECT_EQ(s.At(JobsKey("OK")), 0);

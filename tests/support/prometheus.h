@@ -81,6 +81,17 @@ struct Samples {
     return s;
   }
 
+  // NonZero lists every sample whose name starts with `prefix` and whose value
+  // is not 0, as " key=value" each (for a failure's message: which codes
+  // moved).
+  std::string NonZero(const std::string& prefix) const {
+    std::string out;
+    for (const auto& [key, value] : values) {
+      if (key.rfind(prefix, 0) == 0 && value != 0) out += " " + key + "=" + std::to_string(value);
+    }
+    return out;
+  }
+
   // At is the value of `key`; a missing sample fails the test.
   double At(const std::string& key) const {
     auto it = values.find(key);
