@@ -1,6 +1,7 @@
 // Georeferenced clouds: the readers' origin (local_frame.h) and the points
 // relative to it.
 #include <cmath>
+#include <cstring>
 #include <string>
 
 #include "gmock/gmock.h"
@@ -168,6 +169,37 @@ TEST(formats_LocalFrame, ValuesBeyondFloatRangeAreLeftOutOfTheBoundsLikeInf) {
   ASSERT_TRUE(back.ok());
   EXPECT_EQ(back->origin, (Origin{0, 0, 0}));
   EXPECT_EQ(back->xyz, text->xyz);
+}
+
+// Found by xyz_fuzzer: 0.9999999999 has |centre| < 1 in double (no origin)
+// but is 1.0f as float32 (|centre| = 1, extent 0: origin 1), so the round
+// trip through float PLY re-centred it and read back other floats.
+TEST(formats_LocalFrame, NarrowingAcrossTheThresholdIsSettledOnFirstRead) {
+  // The same points as text and as LAS (x = 0 written, the x offset then
+  // moved to 0.9999999999: the double path computes X * scale + offset).
+  PointCloud c;
+  c.xyz = {0.0f, 0.0f, 0.0f, 0.0f, 0.5f, 0.25f};
+  auto las = SerializePointCloud(c.view(), CloudFormat::kLas);
+  ASSERT_TRUE(las.ok());
+  const double offset = 0.9999999999;
+  std::memcpy(las->data() + 155, &offset, 8);
+  auto from_text = ParsePointCloud("0.9999999999 0 0\n0.9999999999 0.5 0.25\n",
+                                   CloudFormat::kXyz, "near1.xyz");
+  auto from_las = ParsePointCloud(*las, CloudFormat::kLas, "near1.las");
+  // Relative to the origin in double precision, then narrowed.
+  const float relative_x = static_cast<float>(0.9999999999 - 1.0);
+  for (const auto* first : {&from_text, &from_las}) {
+    ASSERT_TRUE(first->ok()) << Msg(first->status());
+    EXPECT_EQ((*first)->origin, (Origin{1, 0, 0}));
+    EXPECT_EQ((*first)->xyz[0], relative_x);
+    EXPECT_EQ((*first)->xyz[3], relative_x);
+    auto ply = SerializePointCloud((*first)->view(), CloudFormat::kPly);
+    ASSERT_TRUE(ply.ok());
+    auto back = ParsePointCloud(*ply, CloudFormat::kPly, "back.ply");
+    ASSERT_TRUE(back.ok());
+    EXPECT_EQ(back->origin, (Origin{0, 0, 0}));
+    EXPECT_EQ(back->xyz, (*first)->xyz);
+  }
 }
 
 TEST(formats_PointLimit, HeadersAreCheckedBeforeThePointsAreRead) {

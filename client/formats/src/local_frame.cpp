@@ -23,7 +23,25 @@ void OriginFinder::Add(int axis, double value) {
   hi_[axis] = std::max(hi_[axis], value);
 }
 
-Origin OriginFinder::Choose() const { return ChooseOrigin(lo_, hi_); }
+Origin OriginFinder::Choose() const {
+  Origin origin = ChooseOrigin(lo_, hi_);
+  // Where the double bounds take no origin the points become their narrowed
+  // values, whose bounds are the narrowed bounds (narrowing is monotonic),
+  // and reading back the float output decides on those: 0.9999999999 has
+  // |centre| < 1 but is 1.0f (centre 1, extent 0). So decide on them here
+  // too. Where an origin is taken the relative points lie within about half
+  // a unit of 0, and a re-read leaves them there.
+  std::array<double, 3> lo_float, hi_float;
+  for (int a = 0; a < 3; ++a) {
+    lo_float[a] = internal::NarrowToFloat(lo_[a]);
+    hi_float[a] = internal::NarrowToFloat(hi_[a]);
+  }
+  const Origin as_float = ChooseOrigin(lo_float, hi_float);
+  for (int a = 0; a < 3; ++a) {
+    if (origin[a] == 0) origin[a] = as_float[a];
+  }
+  return origin;
+}
 
 Origin ChooseOrigin(const std::array<double, 3>& lo, const std::array<double, 3>& hi) {
   Origin origin{0, 0, 0};

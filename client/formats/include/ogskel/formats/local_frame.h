@@ -29,7 +29,9 @@ Origin ChooseOrigin(const std::array<double, 3>& lo, const std::array<double, 3>
 // OriginFinder collects a cloud's bounds value by value, as float32 sees
 // them: NaN, inf and values beyond float32's range (which become inf) are
 // left out, on every reading path alike, so a cloud read back from its own
-// float output gets the same origin. Choose() is ChooseOrigin of the bounds.
+// float output gets the same origin. Choose() is ChooseOrigin of the bounds,
+// and, on an axis where that is 0, ChooseOrigin of the bounds narrowed to
+// float32 (which a float re-read sees: 0.9999999999 is 1.0f).
 class OriginFinder {
  public:
   void Add(int axis, double value);
