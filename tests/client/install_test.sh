@@ -35,7 +35,9 @@ until "$tmp/prefix/bin/ogskel" health --server "127.0.0.1:$port" --timeout 1 >/d
 done
 
 out="$("$tmp/example/ogskel_example" "127.0.0.1:$port")"
-echo "$out" | head -3
+# A here-string, not `echo | head`: head exits after 3 lines, and under
+# pipefail an echo still writing then dies of SIGPIPE and fails the test.
+head -n 3 <<<"$out"
 nodes="$(echo "$out" | sed -n 's/^nodes \([0-9]*\) edges \([0-9]*\)$/\1/p')"
 edges="$(echo "$out" | sed -n 's/^nodes \([0-9]*\) edges \([0-9]*\)$/\2/p')"
 [ -n "$nodes" ] && [ "$nodes" -gt 1 ] || { echo "no nodes" >&2; exit 1; }
