@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <utility>
 
 #include "absl/status/status.h"
 
@@ -34,29 +35,44 @@ std::uint32_t Compact3(std::uint64_t v) {
 constexpr std::size_t kCancelStride = 1 << 16;  // points between cancellation checks
 constexpr int kMortonBits = 3 * kMaxOctreeDepth;
 
-// LSD radix sort of (key, index) pairs on the low kMortonBits bits of key,
-// 10 bits per pass. Stable, O(N).
+// The radix sort orders codes by their top kRadixBits bits only: below them
+// most cells of a scan hold one point or none (40 bits: 2^40 cells at depth
+// 13.3), and ordering the few runs of equal top bits by the whole code (then
+// the coordinates, see BuildOctree) gives the same order as sorting every
+// bit, in 4 passes instead of 6.
+constexpr int kRadixBits = 40;
+constexpr int kRadixLow = kMortonBits - kRadixBits;
+
+// LSD radix sort of (key, index) pairs on bits kRadixLow .. kMortonBits of
+// key, 10 bits per pass, every pass's histogram counted in one read. Stable,
+// O(N).
 bool RadixSort(std::vector<std::uint64_t>& keys, std::vector<std::uint32_t>& index,
                RunControl* control) {
   const std::size_t n = keys.size();
   std::vector<std::uint64_t> keys_tmp(n);
   std::vector<std::uint32_t> index_tmp(n);
   constexpr int kBits = 10;
+  constexpr int kPasses = kRadixBits / kBits;
+  static_assert(kRadixBits % kBits == 0);
   constexpr std::size_t kBuckets = 1 << kBits;
-  std::vector<std::size_t> count(kBuckets);
-  for (int shift = 0; shift < kMortonBits; shift += kBits) {
+  std::vector<std::size_t> count(kPasses * kBuckets, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int pass = 0; pass < kPasses; ++pass) {
+      ++count[pass * kBuckets + ((keys[i] >> (kRadixLow + pass * kBits)) & (kBuckets - 1))];
+    }
+  }
+  for (int pass = 0; pass < kPasses; ++pass) {
     if (control && control->cancelled()) return false;
-    std::fill(count.begin(), count.end(), 0);
-    for (std::size_t i = 0; i < n; ++i) ++count[(keys[i] >> shift) & (kBuckets - 1)];
+    std::size_t* c = count.data() + pass * kBuckets;
     std::size_t sum = 0;
-    for (auto& c : count) {
-      const std::size_t k = c;
-      c = sum;
+    for (std::size_t b = 0; b < kBuckets; ++b) {
+      const std::size_t k = c[b];
+      c[b] = sum;
       sum += k;
     }
+    const int shift = kRadixLow + pass * kBits;
     for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t b = (keys[i] >> shift) & (kBuckets - 1);
-      const std::size_t to = count[b]++;
+      const std::size_t to = c[(keys[i] >> shift) & (kBuckets - 1)]++;
       keys_tmp[to] = keys[i];
       index_tmp[to] = index[i];
     }
@@ -154,20 +170,28 @@ absl::StatusOr<Octree> BuildOctree(PointCloudView cloud, const OctreeOptions& op
   if (!RadixSort(keys, tree.sorted_points, control)) {
     return absl::CancelledError("skeletonize cancelled while sorting points");
   }
-  // Points in one finest cell: order by coordinates, not by input position,
-  // so that sums over a leaf run in the same order for any input order.
+  // Runs of equal top bits (RadixSort): by the whole code, and points in one
+  // finest cell by coordinates, not by input position, so that sums over a
+  // leaf run in the same order for any input order.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> run;
   for (std::size_t i = 0; i < n;) {
     std::size_t j = i + 1;
-    while (j < n && keys[j] == keys[i]) ++j;
+    while (j < n && (keys[j] >> kRadixLow) == (keys[i] >> kRadixLow)) ++j;
     if (j - i > 1) {
-      std::sort(tree.sorted_points.begin() + i, tree.sorted_points.begin() + j,
-                [&](std::uint32_t a, std::uint32_t b) {
-                  const float* pa = cloud.point(a);
-                  const float* pb = cloud.point(b);
-                  if (pa[0] != pb[0]) return pa[0] < pb[0];
-                  if (pa[1] != pb[1]) return pa[1] < pb[1];
-                  return pa[2] < pb[2];
-                });
+      run.clear();
+      for (std::size_t t = i; t < j; ++t) run.push_back({keys[t], tree.sorted_points[t]});
+      std::sort(run.begin(), run.end(), [&](const auto& a, const auto& b) {
+        if (a.first != b.first) return a.first < b.first;
+        const float* pa = cloud.point(a.second);
+        const float* pb = cloud.point(b.second);
+        if (pa[0] != pb[0]) return pa[0] < pb[0];
+        if (pa[1] != pb[1]) return pa[1] < pb[1];
+        return pa[2] < pb[2];
+      });
+      for (std::size_t t = i; t < j; ++t) {
+        keys[t] = run[t - i].first;
+        tree.sorted_points[t] = run[t - i].second;
+      }
     }
     i = j;
   }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <string>
@@ -302,6 +303,45 @@ TEST(Octree, MortonEncodeInterleavesBitsXLowest) {
     const std::uint32_t x = coord(rng), y = coord(rng), z = coord(rng);
     ASSERT_EQ(MortonEncode(x, y, z), NaiveMorton(x, y, z)) << x << " " << y << " " << z;
   }
+}
+
+// The sort orders by the codes' top bits, then runs of equal top bits by the
+// whole code: a cluster far smaller than the cells those bits resolve (2,000
+// points within 1e-5 of a unit cube's centre, finest cells of 1e-6, so about
+// 1,000 of them) must still come out in full code order, and points of one
+// finest cell by coordinates.
+TEST(Octree, CodesAreSortedToTheFinestCellInsideATinyCluster) {
+  Cloud cloud = {0, 0, 0, 1, 1, 1};
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> near(-5e-6f, 5e-6f);
+  for (int i = 0; i < 2000; ++i) {
+    for (int a = 0; a < 3; ++a) cloud.push_back(0.5f + near(rng));
+  }
+  // Exact duplicates, so that some finest cells hold several points.
+  for (int i = 0; i < 50; ++i) {
+    for (int a = 0; a < 3; ++a) cloud.push_back(cloud[3 * (2 + 3 * i) + a]);
+  }
+  const std::size_t n = cloud.size() / 3;
+  const Cloud shuffled = testing_util::Shuffled(cloud, 11);
+  const Octree tree = Build(shuffled, static_cast<std::uint32_t>(n));
+  ASSERT_EQ(tree.sorted_codes.size(), n);
+  ASSERT_TRUE(std::is_sorted(tree.sorted_codes.begin(), tree.sorted_codes.end()));
+  const double scale = 1 / tree.unit();
+  std::size_t distinct = 1;
+  for (std::size_t k = 0; k < n; ++k) {
+    const float* p = &shuffled[3 * tree.sorted_points[k]];
+    std::uint32_t q[3];
+    for (int a = 0; a < 3; ++a) q[a] = static_cast<std::uint32_t>(std::floor((double(p[a]) - tree.origin[a]) * scale));
+    ASSERT_EQ(tree.sorted_codes[k], MortonEncode(q[0], q[1], q[2])) << k;
+    if (k == 0) continue;
+    distinct += tree.sorted_codes[k] != tree.sorted_codes[k - 1];
+    if (tree.sorted_codes[k] == tree.sorted_codes[k - 1]) {
+      const float* prev = &shuffled[3 * tree.sorted_points[k - 1]];
+      EXPECT_FALSE(std::lexicographical_compare(p, p + 3, prev, prev + 3)) << k;
+    }
+  }
+  // The cluster spans many finest cells, not one.
+  EXPECT_GT(distinct, 500u);
 }
 
 TEST(Octree, InputOrderDoesNotChangeLeaves) {
