@@ -60,9 +60,12 @@ class MedialPlacer {
 
   // `centres`: the nodes' centroids, inside the shape: the median winding
   // number there says how closed the scan is.
+  // `inward`: the samples' inward normals, or null or empty to compute them
+  // from `reeb` on the first search.
   MedialPlacer(const WorkingPoints& points, const NeighborGraph& graph, const ReebGraph& reeb,
-               std::vector<Vec3> centres)
+               std::vector<Vec3> centres, const std::vector<Vec3>* inward)
       : points_(points), graph_(graph), reeb_(reeb), centres_(std::move(centres)),
+        given_inward_(inward && !inward->empty() ? inward : nullptr),
         kept_(KeptSamples(graph)), surface_(Positions(points, kept_)), tree_(surface_) {}
 
   // A 5 x 5 x 5 grid over the box, then a 3 x 3 x 3 one around its best point
@@ -223,8 +226,8 @@ class MedialPlacer {
   // shapes need few): inward normals, then the median at the centres.
   const WindingNumber& Winding() const {
     if (!winding_) {
-      inward_ = InwardNormals(points_, graph_, reeb_);
-      winding_.emplace(points_, graph_, inward_);
+      if (!given_inward_) inward_ = InwardNormals(points_, graph_, reeb_);
+      winding_.emplace(points_, graph_, given_inward_ ? *given_inward_ : inward_);
       std::vector<double> w;
       for (const Vec3& c : centres_) w.push_back(winding_->At(c));
       median_ = ClampedMedian(std::move(w));
@@ -249,6 +252,7 @@ class MedialPlacer {
   const NeighborGraph& graph_;
   const ReebGraph& reeb_;
   std::vector<Vec3> centres_;
+  const std::vector<Vec3>* given_inward_;  // or null: inward_ is computed
   std::vector<std::uint32_t> kept_;  // non-stray samples, the tree's points
   std::vector<KdTree::Point> surface_;
   KdTree tree_;
@@ -311,7 +315,8 @@ void BendOutsideEdges(const MedialPlacer& medial, double spacing, Skeleton* sk) 
 absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree,
                                         const WorkingPoints& points, const NeighborGraph& graph,
                                         const ReebGraph& reeb, const EmbeddingOptions& options,
-                                        bool compute_labels, RunControl* control) {
+                                        bool compute_labels, RunControl* control,
+                                        const std::vector<Vec3>* inward) {
   Skeleton sk;
   const std::vector<std::uint32_t> nodes = reeb.Nodes();
   std::vector<std::uint32_t> index(reeb.capacity(), kNone);
@@ -337,7 +342,7 @@ absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree
   if (options.medial_nodes && !nodes.empty()) {
     std::vector<Vec3> centres;
     for (const SkeletonNode& n : sk.nodes) centres.push_back(n.position);
-    medial.emplace(points, graph, reeb, centres);
+    medial.emplace(points, graph, reeb, centres, inward);
     for (std::uint32_t v : nodes) medial->Place(reeb.members(v), &sk.nodes[index[v]].position, &sk.nodes[index[v]].radius);
   }
   if (control && control->cancelled()) return Cancelled();

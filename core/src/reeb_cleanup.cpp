@@ -229,10 +229,16 @@ double Facing(const std::vector<Vec3>& inward, const std::vector<std::uint32_t>&
 }
 
 absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& graph,
-                           const LoopOptions& options, ReebGraph* reeb, RunControl* control) {
+                           const LoopOptions& options, ReebGraph* reeb, RunControl* control,
+                           std::vector<Vec3>* shared_inward) {
   ReebGraph& r = *reeb;
   if (r.FindLoops().empty()) return absl::OkStatus();
-  const std::vector<Vec3> inward = InwardNormals(points, graph, r);
+  std::vector<Vec3> computed;
+  if (!shared_inward || shared_inward->empty()) {
+    computed = InwardNormals(points, graph, r);
+    if (shared_inward) *shared_inward = std::move(computed);
+  }
+  const std::vector<Vec3>& inward = shared_inward ? *shared_inward : computed;
   const WindingNumber winding(points, graph, inward);
   // How closed the scan is: the median winding number at piece centroids
   // (inside the shape) is about 1 for a closed scan and 0.5 for a one-sided

@@ -94,7 +94,11 @@ absl::StatusOr<Skeleton> RunReeb(PointCloudView cloud, const SkeletonizeOptions&
   if (!reeb.ok()) return reeb.status();
   if (control) control->Report(Phase::kReduce, 0.3);
   if (absl::Status s = SplitKisses(*points, *graph, options.kisses, &*reeb, control); !s.ok()) return s;
-  if (absl::Status s = SimplifyLoops(*points, *graph, options.loops, &*reeb, control); !s.ok()) return s;
+  // Inward normals: computed by SimplifyLoops when the graph has loops, and
+  // then taken by the embedding as they are (computing them again on the
+  // cleaned-up graph cost about 5 % of the run on the 1M dragon).
+  std::vector<std::array<double, 3>> inward;
+  if (absl::Status s = SimplifyLoops(*points, *graph, options.loops, &*reeb, control, &inward); !s.ok()) return s;
   if (absl::Status s = BridgeGaps(*points, *graph, options.bridges, &*reeb, control); !s.ok()) return s;
   if (absl::Status s = PruneSpurs(*points, options.spurs, &*reeb, control); !s.ok()) return s;
   stats.reduced_vertices = reeb->Nodes().size();
@@ -105,7 +109,7 @@ absl::StatusOr<Skeleton> RunReeb(PointCloudView cloud, const SkeletonizeOptions&
 
   t = Clock::now();
   auto skeleton = EmbedReebGraph(cloud, *tree, *points, *graph, *reeb, options.embedding,
-                                 options.compute_labels, control);
+                                 options.compute_labels, control, &inward);
   if (skeleton.ok()) PruneSkeletonSpurs(options.spurs, &*skeleton);
   stats.seconds_refine = SecondsSince(t);
   return skeleton;

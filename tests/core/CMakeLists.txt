@@ -20,3 +20,5 @@ endif()
 ogskel_test(core_tests
   SOURCES ${OGSKEL_CORE_TEST_SOURCES}
   LIBS ogskel_core ogskel_synthetic)
+# Some tests use the core's private helpers (core/src), e.g. the inward normals.
+target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)

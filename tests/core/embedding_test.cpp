@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "gtest/gtest.h"
+#include "inward_normals.h"  // private (core/src): the normals SimplifyLoops hands over
 #include "ogskel/core/reduction.h"
 #include "ogskel/core/reeb_cleanup.h"
 #include "ogskel/synthetic/shapes.h"
@@ -304,11 +305,12 @@ struct ElbowCase {
   }
 
   // The largest distance from the L's axis along the skeleton's edges.
-  double WorstEdgeDistance(bool bend) const {
+  // `inward`: passed to EmbedReebGraph.
+  double WorstEdgeDistance(bool bend, const std::vector<Vec3>* inward = nullptr) const {
     EmbeddingOptions o;
     o.boundary_nodes = false;  // the chord itself
     o.bend_edges = bend;
-    auto sk = EmbedReebGraph(View(cloud), order, points, graph, reeb, o, false, nullptr);
+    auto sk = EmbedReebGraph(View(cloud), order, points, graph, reeb, o, false, nullptr, inward);
     EXPECT_TRUE(sk.ok()) << sk.status();
     if (!sk.ok()) return 1e9;
     double worst = 0;
@@ -332,6 +334,22 @@ TEST(EmbedReebGraph, EdgesThatLeaveTheShapeAreBentThroughIt) {
     // ... with it, the path stays inside.
     EXPECT_LT(c.WorstEdgeDistance(true), 1.0);
   }
+}
+
+TEST(EmbedReebGraph, TakesTheInwardNormalsItIsGiven) {
+  const ElbowCase c(false);
+  const double own = c.WorstEdgeDistance(true);
+  ASSERT_LT(own, 1.0);
+  // The normals it computes itself (SimplifyLoops hands them over), or an
+  // empty vector (computed here): the same skeleton.
+  const std::vector<Vec3> inward = InwardNormals(c.points, c.graph, c.reeb);
+  EXPECT_EQ(c.WorstEdgeDistance(true, &inward), own);
+  const std::vector<Vec3> none;
+  EXPECT_EQ(c.WorstEdgeDistance(true, &none), own);
+  // Normals turned outwards: nothing is inside, so the chord is not bent.
+  std::vector<Vec3> outward = inward;
+  for (Vec3& n : outward) n = {-n[0], -n[1], -n[2]};
+  EXPECT_GT(c.WorstEdgeDistance(true, &outward), 1.2);
 }
 
 TEST(EmbedReducedGraph, NodesAreTheReducedMomentsAndLabelsFollowTheLeaves) {

@@ -391,6 +391,33 @@ TEST(SimplifyLoops, HoleInTheSurfaceIsMergedByItsWindingNumber) {
   EXPECT_EQ(c.h.reeb.Nodes().size(), 20u);
 }
 
+TEST(SimplifyLoops, SharesTheInwardNormalsItComputes) {
+  SlitTube c([](double t) { return Slit(t, 7); });
+  LoopOptions winding_only;
+  winding_only.min_width = 0;
+  std::vector<std::array<double, 3>> inward;
+  ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, winding_only, &c.h.reeb, nullptr, &inward).ok());
+  EXPECT_TRUE(c.h.reeb.FindLoops().empty());
+  // One normal per sample, pointing at the tube's axis (y = z = 0).
+  ASSERT_EQ(inward.size(), c.h.points.size());
+  std::size_t towards = 0;
+  for (std::size_t s = 0; s < inward.size(); ++s) {
+    const auto& p = c.h.points.position[s];
+    towards += -(inward[s][1] * p[1] + inward[s][2] * p[2]) > 0.9 * std::hypot(p[1], p[2]);
+  }
+  EXPECT_GE(towards, inward.size() * 95 / 100);
+  // Without loops there is nothing to judge, and nothing is computed.
+  std::vector<std::array<double, 3>> none;
+  ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, winding_only, &c.h.reeb, nullptr, &none).ok());
+  EXPECT_TRUE(none.empty());
+  // Normals handed in are used as they are: turned outwards, the hole's
+  // segment is outside, and the loop is kept.
+  SlitTube d([](double t) { return Slit(t, 7); });
+  for (auto& n : inward) n = {-n[0], -n[1], -n[2]};
+  ASSERT_TRUE(SimplifyLoops(d.h.points, d.h.graph, winding_only, &d.h.reeb, nullptr, &inward).ok());
+  EXPECT_EQ(d.h.reeb.FindLoops().size(), 1u);
+}
+
 TEST(SimplifyLoops, ArcsOfAHoleThatFaceEachOtherAreMerged) {
   // The same hole with the width and winding tests off: the two pieces are
   // arcs of one cross-section, open towards each other. Jittered samples,

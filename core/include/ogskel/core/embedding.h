@@ -2,6 +2,9 @@
 // positions, radii, weights, edges and the point labels (paper Sec. 2.3).
 #pragma once
 
+#include <array>
+#include <vector>
+
 #include "absl/status/statusor.h"
 #include "ogskel/core/neighbor_graph.h"
 #include "ogskel/core/octree.h"
@@ -42,10 +45,13 @@ struct EmbeddingOptions {
 // of its samples (paper Eq. 3), radius = Spread of its samples; with
 // labels, point_labels[i] = the node whose samples (or absorbed samples)
 // include point i's sample, kNoNode for stray points and dropped components.
+// `inward`: the samples' inward normals if already computed (SimplifyLoops
+// stores them); null or empty: computed here from `reeb` when needed.
 absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree,
                                         const WorkingPoints& points, const NeighborGraph& graph,
                                         const ReebGraph& reeb, const EmbeddingOptions& options,
-                                        bool compute_labels, RunControl* control);
+                                        bool compute_labels, RunControl* control,
+                                        const std::vector<std::array<double, 3>>* inward = nullptr);
 
 // EmbedReducedGraph (the paper's path): one node per reduced vertex at its
 // weighted centroid (Eq. 3), radius = CellMoments::SpreadAcross, labels by

@@ -8,6 +8,9 @@
 // graph.
 #pragma once
 
+#include <array>
+#include <vector>
+
 #include "absl/status/status.h"
 #include "ogskel/core/neighbor_graph.h"
 #include "ogskel/core/reeb_graph.h"
@@ -68,8 +71,13 @@ struct LoopOptions {
   // rings: 0). Valid: 0 .. 1; 1 turns the test off.
   double facing_arcs = 0.25;
 };
+// `inward`, when given: empty, the samples' inward normals are stored there
+// when the pass computes them (only when the graph has a loop), so that the
+// embedding (EmbedReebGraph) takes them instead of computing them again;
+// filled, they are used as they are.
 absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& graph,
-                           const LoopOptions& options, ReebGraph* reeb, RunControl* control);
+                           const LoopOptions& options, ReebGraph* reeb, RunControl* control,
+                           std::vector<std::array<double, 3>>* inward = nullptr);
 
 // A hole in the scan that cuts a limb all the way round, or a gap of missing
 // data, leaves a piece of the shape as its own component. BridgeGaps joins
