@@ -12,6 +12,7 @@ set(OGSKEL_CORE_TEST_SOURCES
   reeb_cleanup_test.cpp
   skeleton_spurs_test.cpp
   embedding_test.cpp
+  winding_test.cpp
   skeletonize_api_test.cpp
   issue8_cases_test.cpp)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/topology_test.cpp)
@@ -20,5 +21,5 @@ endif()
 ogskel_test(core_tests
   SOURCES ${OGSKEL_CORE_TEST_SOURCES}
   LIBS ogskel_core ogskel_synthetic)
-# Some tests use the core's private helpers (core/src), e.g. the inward normals.
+# winding_test.cpp tests a private helper of the core (core/src/winding.h).
 target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
