@@ -12,6 +12,9 @@
 namespace ogskel {
 namespace {
 
+// Slab levels are int64; far fewer are ever needed (about one per sample).
+constexpr double kMaxLevel = 4611686018427387904.0;  // 2^62
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 absl::Status Cancelled() {
@@ -249,7 +252,15 @@ absl::StatusOr<ReebGraph> BuildReebGraph(const WorkingPoints& points, const Neig
   reeb.slab = options.slab_width * g.median_spacing;
   std::vector<std::int64_t> level(n, -1);
   for (std::uint32_t i = 0; i < n; ++i) {
-    if (kept[i]) level[i] = static_cast<std::int64_t>(std::floor(dist[i] / reeb.slab));
+    if (!kept[i]) continue;
+    const double slabs = std::floor(dist[i] / reeb.slab);
+    // Neighbour-graph edge lengths are floats: between points that span most
+    // of the float range they overflow, and so do the distances.
+    if (!(slabs < kMaxLevel)) {
+      return absl::InvalidArgumentError(
+          "geodesic distances along the cloud overflow: its points span nearly the whole float range");
+    }
+    level[i] = static_cast<std::int64_t>(slabs);
   }
   // Pieces of each slab.
   UnionFind piece(n);

@@ -348,3 +348,28 @@ TEST(ReebGraphOps, LoopPathKeepsItsLowestLevelHighest) {
 
 }  // namespace
 }  // namespace ogskel
+
+namespace ogskel {
+namespace {
+
+// Neighbour-graph edge lengths are floats: a sparse cloud whose points span
+// most of the float range has infinite edge lengths and geodesic distances,
+// which have no slab level (found by job_fuzzer). The call fails cleanly.
+TEST(ReebGraph, DistancesThatOverflowAreAnError) {
+  // Two clusters of 6 points at -3e38 and +3e38: each point's 8th neighbour,
+  // and so its edges, reach across (6e38 > FLT_MAX).
+  Cloud cloud;
+  for (int i = 0; i < 12; ++i) {
+    const double x = (i < 6 ? -3e38 : 3e38) * (1 + 0.01 * (i % 6));
+    for (double v : {x, 1e36 * (i % 3), 1e36 * (i % 2)}) cloud.push_back(static_cast<float>(v));
+  }
+  const testing_util::Stages s = testing_util::Prepare(cloud);
+  ASSERT_GT(s.points.size(), 0u);
+  const auto reeb = BuildReebGraph(s.points, s.graph, ReebGraphOptions{}, nullptr);
+  ASSERT_FALSE(reeb.ok());
+  EXPECT_EQ(reeb.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(reeb.status().message().find("overflow"), std::string::npos) << reeb.status();
+}
+
+}  // namespace
+}  // namespace ogskel
