@@ -52,8 +52,10 @@ class MedialPlacer {
   // share of the median winding number at the placed nodes, stricter than
   // kPlaceInside. Near a noisy or sparse surface, and in the air between
   // close parts (fingers, toes), the winding number drifts towards 0.5 while
-  // a body's inside stays near 1.
-  static constexpr double kBendInside = 0.9;
+  // a body's inside stays near 1; a segment that leaves a noisy scan's body
+  // by less than the noise keeps 0.9 of it or more (realmesh: 167 of 231 at
+  // 0.9, 171 at 0.925, 172 at 0.95 and at 0.98, bench/RESULTS.md).
+  static constexpr double kBendInside = 0.95;
   // A segment is tested at this many - 1 interior points, a tenth of its
   // length apart.
   static constexpr int kSegmentChecks = 10;

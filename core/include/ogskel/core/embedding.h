@@ -34,7 +34,7 @@ struct EmbeddingOptions {
   // then the distance to the nearest sample. Valid: true / false.
   bool medial_nodes = true;
   // Beyond the paper: an edge whose segment leaves the shape (the winding
-  // number drops below 0.9 of its median at the nodes at one of nine test
+  // number drops below 0.95 of its median at the nodes at one of nine test
   // points) is bent through the deepest inside point near its middle, up to
   // 8 times over; the pipeline's junction-to-limb chords across concave
   // parts and one-sided views' arcs. Needs medial_nodes. Valid: true / false.
