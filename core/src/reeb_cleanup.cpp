@@ -233,12 +233,9 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
                            std::vector<Vec3>* shared_inward) {
   ReebGraph& r = *reeb;
   if (r.FindLoops().empty()) return absl::OkStatus();
-  std::vector<Vec3> computed;
-  if (!shared_inward || shared_inward->empty()) {
-    computed = InwardNormals(points, graph, r);
-    if (shared_inward) *shared_inward = std::move(computed);
-  }
-  const std::vector<Vec3>& inward = shared_inward ? *shared_inward : computed;
+  std::vector<Vec3> own;
+  std::vector<Vec3>& inward = shared_inward ? *shared_inward : own;
+  if (inward.empty()) inward = InwardNormals(points, graph, r);
   const WindingNumber winding(points, graph, inward);
   // How closed the scan is: the median winding number at piece centroids
   // (inside the shape) is about 1 for a closed scan and 0.5 for a one-sided

@@ -255,10 +255,12 @@ absl::StatusOr<ReebGraph> BuildReebGraph(const WorkingPoints& points, const Neig
     if (!kept[i]) continue;
     const double slabs = std::floor(dist[i] / reeb.slab);
     // Neighbour-graph edge lengths are floats: between points that span most
-    // of the float range they overflow, and so do the distances.
+    // of the float range they overflow, and so do the distances; a tiny
+    // spacing under a huge extent overflows the level instead.
     if (!(slabs < kMaxLevel)) {
       return absl::InvalidArgumentError(
-          "geodesic distances along the cloud overflow: its points span nearly the whole float range");
+          "geodesic distances along the cloud overflow its slab levels: its extent is too large for its "
+          "sample spacing (points spanning nearly the whole float range?)");
     }
     level[i] = static_cast<std::int64_t>(slabs);
   }
