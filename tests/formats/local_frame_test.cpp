@@ -202,6 +202,35 @@ TEST(formats_LocalFrame, NarrowingAcrossTheThresholdIsSettledOnFirstRead) {
   }
 }
 
+// Found by las_fuzzer: X * scale + offset near 6e15, where a double's step
+// is a whole unit. The reader took the origin from that double but made the
+// point relative as X * scale + (offset - origin), which rounds otherwise:
+// the point came out at 1.0 instead of 0, and its float re-read took an
+// origin of 1, reading back other floats.
+TEST(formats_LocalFrame, LasPointsAreRelativeToTheValuesTheOriginCameFrom) {
+  PointCloud c;
+  c.xyz = {0.0f, 0.0f, 0.0f};
+  auto las = SerializePointCloud(c.view(), CloudFormat::kLas);
+  ASSERT_TRUE(las.ok());
+  const std::int32_t x = -134217728;  // -2^27
+  const double scale = -44368300.657868825, offset = 1.5;
+  std::memcpy(las->data() + 227, &x, 4);  // the first record's X
+  std::memcpy(las->data() + 131, &scale, 8);
+  std::memcpy(las->data() + 155, &offset, 8);
+  const double value = x * scale + offset;
+  ASSERT_GT(std::abs(value), 0x1p52);  // where the double's step is 1
+  auto first = ParsePointCloud(*las, CloudFormat::kLas, "far.las");
+  ASSERT_TRUE(first.ok()) << Msg(first.status());
+  EXPECT_EQ(first->origin[0], value);
+  EXPECT_EQ(first->xyz[0], 0.0f);
+  auto ply = SerializePointCloud(first->view(), CloudFormat::kPly);
+  ASSERT_TRUE(ply.ok());
+  auto back = ParsePointCloud(*ply, CloudFormat::kPly, "back.ply");
+  ASSERT_TRUE(back.ok());
+  EXPECT_EQ(back->origin, (Origin{0, 0, 0}));
+  EXPECT_EQ(back->xyz, first->xyz);
+}
+
 TEST(formats_PointLimit, HeadersAreCheckedBeforeThePointsAreRead) {
   // The header claims 179M points but the data is not there: the limit
   // answers first, without reading (or allocating for) any point.

@@ -94,26 +94,31 @@ absl::StatusOr<PointCloud> ParseLas(std::string_view bytes, std::string_view nam
   const std::size_t n = static_cast<std::size_t>(count);
   const char* const first = bytes.data() + data_offset;
   // The origin comes from a first pass over the points (in double
-  // precision), so each point is X * scale + (offset - origin) before it
-  // becomes float: georeferenced scans keep their millimetres.
+  // precision), and each point is made relative to it in double before it
+  // becomes float: georeferenced scans keep their millimetres. Both passes
+  // compute the same double X * scale + offset, and subtract the origin
+  // from it (exact: the points lie within a factor of 2 of the origin), as
+  // LocalizeDoubles does. Folding the origin into the offset first rounds
+  // differently where a double's step is a whole unit (near 2^53): a point
+  // could land a unit away from the origin, and its float re-read would
+  // move it again.
+  const auto value = [&](const char* record_start, int axis) {
+    return LoadLE<std::int32_t>(record_start + 4 * axis) * scale[axis] + offset[axis];
+  };
   OriginFinder finder;
   {
     const char* p = first;
     for (std::size_t i = 0; i < n; ++i, p += record) {
-      for (int a = 0; a < 3; ++a) finder.Add(a, LoadLE<std::int32_t>(p + 4 * a) * scale[a] + offset[a]);
+      for (int a = 0; a < 3; ++a) finder.Add(a, value(p, a));
     }
   }
   cloud.origin = finder.Choose();
-  double shift[3];
-  for (int a = 0; a < 3; ++a) shift[a] = offset[a] - cloud.origin[a];
   ReserveFloats(&cloud.xyz, 3 * n);
   cloud.xyz.resize(3 * n);
   const char* p = first;
   float* dst = cloud.xyz.data();
   for (std::size_t i = 0; i < n; ++i, p += record, dst += 3) {
-    for (int a = 0; a < 3; ++a) {
-      dst[a] = NarrowToFloat(LoadLE<std::int32_t>(p + 4 * a) * scale[a] + shift[a]);
-    }
+    for (int a = 0; a < 3; ++a) dst[a] = ToLocal(value(p, a), cloud.origin[a]);
   }
   return cloud;
 }
