@@ -74,6 +74,22 @@ run_tests() {
   ctest --test-dir "$dir" --output-on-failure -j "$JOBS" "$@"
 }
 
+# fuzz_findings DIR: what a failed fuzz stage found, last in the log (a long
+# fuzzer log puts its report in the middle): the report lines and each
+# input libFuzzer kept, in base64 (replay: base64 -d > x; build-fuzz/bin/NAME x).
+fuzz_findings() {
+  local dir="$1" f
+  log "fuzz findings"
+  grep -hE 'check failed|ERROR: |SUMMARY: |runtime error|Test unit written' \
+    "$dir/Testing/Temporary/LastTest.log" | tail -n 20 || true
+  for f in "$dir"/tests/fuzz/artifacts/*; do
+    [[ -f "$f" ]] || continue
+    echo "$(basename "$f") ($(stat -c %s "$f") bytes):"
+    head -c 8192 "$f" | base64 -w 0
+    echo
+  done
+}
+
 demo() {
   setup
   build build
@@ -111,7 +127,7 @@ test_all() {
   # The libFuzzer harnesses (tests/fuzz, clang + ASan + UBSan): a short run of
   # each over its seed corpus; any crash, leak or sanitizer report fails.
   CC=clang CXX=clang++ BUILD_TARGET=ogskel_fuzzers build build-fuzz -DOGSKEL_FUZZ=ON -DOGSKEL_BUILD_BENCH=OFF
-  run_tests build-fuzz -L fuzz
+  run_tests build-fuzz -L fuzz || { fuzz_findings build-fuzz; return 1; }
   log "test: all suites passed"
 }
 

@@ -30,6 +30,11 @@ if(NOT OGSKEL_HAVE_LIBFUZZER)
 endif()
 
 set(OGSKEL_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzzer runs as a ctest test")
+# A fixed seed makes the short ctest runs replayable (the same seed, binary
+# and corpus give the same inputs, up to timing), so an unrelated change does
+# not turn them red with a new random find; campaign.sh explores with random
+# seeds. 0: a random seed every run.
+set(OGSKEL_FUZZ_SEED 1 CACHE STRING "libFuzzer -seed of the ctest runs (0: random)")
 set(seeds_dir ${CMAKE_CURRENT_BINARY_DIR}/seeds)
 set(corpus_dir ${CMAKE_CURRENT_BINARY_DIR}/corpus)
 set(artifacts_dir ${CMAKE_CURRENT_BINARY_DIR}/artifacts)
@@ -76,7 +81,7 @@ function(ogskel_fuzzer name)
     set(dict -dict=${CMAKE_CURRENT_SOURCE_DIR}/${ARG_DICT})
   endif()
   add_test(NAME fuzz.${name}
-    COMMAND ${name} -max_total_time=${OGSKEL_FUZZ_SECONDS} -timeout=10 -rss_limit_mb=2048
+    COMMAND ${name} -max_total_time=${OGSKEL_FUZZ_SECONDS} -seed=${OGSKEL_FUZZ_SEED} -timeout=10 -rss_limit_mb=2048
             -max_len=65536 -error_exitcode=77 -timeout_exitcode=78
             -artifact_prefix=${artifacts_dir}/${name}- -print_final_stats=1 ${dict}
             ${corpus_dir}/${name} ${seeds_dir}/${name})
