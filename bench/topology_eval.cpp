@@ -4,11 +4,12 @@
 // endpoints equal; junctions equal except where two branch points may merge or
 // a crossing of degree 4 may split in two: genus2, pretzel, windows, plate).
 // Usage: topology_eval [--points N[,N...]] [--seeds S] [--shapes a,b,...] [--raw]
-//                      [--set OPTION=VALUE]...
+//                      [--set OPTION=VALUE]... [--verbose]
 // --points defaults to 15000,100000 (issue 8: loops on tubes of 10-20k points
 // and the 100k of RESULTS.md); --shapes to every shape of
 // ogskel/synthetic/shapes.h. --set changes one SkeletonizeOptions field for an
 // ablation, e.g. --set spurs.min_reach=0 (see SetOption for the names).
+// --verbose prints each failed run (what it got, what is true) on stderr.
 // Prints one Markdown table per point count (successes / seeds per cell, a
 // total per shape) and a total line each.
 #include <cstdio>
@@ -92,7 +93,7 @@ int main(int argc, char** argv) {
   std::vector<Shape> shapes(std::begin(ogskel::synthetic::kAllShapes),
                             std::end(ogskel::synthetic::kAllShapes));
   int seeds = 4;
-  bool raw = false;
+  bool raw = false, verbose = false;
   ogskel::SkeletonizeOptions base;
   bool ok_args = true;
   for (int i = 1; i < argc && ok_args; ++i) {
@@ -118,6 +119,8 @@ int main(int argc, char** argv) {
       ok_args = seeds > 0;
     } else if (!std::strcmp(argv[i], "--raw")) {
       raw = true;
+    } else if (!std::strcmp(argv[i], "--verbose")) {
+      verbose = true;
     } else if (!std::strcmp(argv[i], "--set") && i + 1 < argc && SetOption(base, argv[i + 1])) {
       ++i;
     } else {
@@ -127,7 +130,7 @@ int main(int argc, char** argv) {
   if (!ok_args || shapes.empty() || point_counts.empty()) {
     std::fprintf(stderr,
                  "usage: topology_eval [--points N[,N...]] [--seeds S] [--shapes a,b,...] [--raw] "
-                 "[--set OPTION=VALUE]...\n");
+                 "[--set OPTION=VALUE]... [--verbose]\n");
     return 2;
   }
   for (std::uint64_t points : point_counts) {
@@ -153,12 +156,28 @@ int main(int argc, char** argv) {
           ogskel::SkeletonizeOptions so = base;
           so.raw = raw;
           auto sk = ogskel::skeletonize({scan.xyz.data(), scan.xyz.size() / 3}, so);
-          if (!sk.ok()) continue;
+          if (!sk.ok()) {
+            if (verbose) {
+              std::fprintf(stderr, "failed: %s, %s, seed %d: %s\n",
+                           std::string(ogskel::synthetic::ShapeName(shape)).c_str(), c.name, seed,
+                           sk.status().ToString().c_str());
+            }
+            continue;
+          }
           const auto t = ogskel::ComputeTopology(*sk);
           const bool ok = t.components == 1 && int(t.cycles) == scan.truth.cycles &&
                           int(t.endpoints) == scan.truth.endpoints &&
                           (JunctionsMayDiffer(shape) || int(t.junctions) == scan.truth.junctions);
           good += ok;
+          if (verbose && !ok) {
+            std::fprintf(stderr,
+                         "failed: %s, %s, seed %d: components %zu cycles %zu endpoints %zu junctions %zu "
+                         "(true: 1, %d, %d, %d)\n",
+                         std::string(ogskel::synthetic::ShapeName(shape)).c_str(), c.name, seed,
+                         std::size_t(t.components), std::size_t(t.cycles), std::size_t(t.endpoints),
+                         std::size_t(t.junctions), scan.truth.cycles, scan.truth.endpoints,
+                         scan.truth.junctions);
+          }
         }
         good_total += good;
         per_shape[si] += good;
