@@ -73,8 +73,8 @@ class MedialPlacer {
   // A 5 x 5 x 5 grid over the box, then a 3 x 3 x 3 one around its best point
   // at a fifth of the step; the radius becomes the distance from there to the
   // nearest sample (the inscribed ball's, whatever part of the cross-section
-  // was scanned). Sets with fewer than 16 samples, or collinear or coplanar
-  // ones (they bound no inside), keep their position and radius.
+  // was scanned). Sets with fewer than kCrossSectionSamples (16), or collinear or
+  // coplanar ones (they bound no inside), keep their position and radius.
   void Place(const std::vector<std::uint32_t>& samples, Vec3* position, double* radius) const {
     const double start_d = std::sqrt(tree_.NearestOne(*position, kNone).first);
     const auto [best, best_d] = Deepest(samples, *position, start_d, kPlaceInside * MedianWinding());
@@ -139,7 +139,7 @@ class MedialPlacer {
   // {start, start_d} when there is none.
   std::pair<Vec3, double> Deepest(const std::vector<std::uint32_t>& samples, const Vec3& start,
                                   double start_d, double inside) const {
-    if (samples.size() < 16) return {start, start_d};
+    if (samples.size() < sample_geometry::kCrossSectionSamples) return {start, start_d};
     const auto eig = geometry::SymmetricEigen(MomentsOfSamples(points_, samples).cov);
     if (!(eig.values[0] > 1e-6 * eig.values[2])) return {start, start_d};
     Vec3 lo = points_.position[samples[0]], hi = lo;

@@ -23,6 +23,11 @@ Vec3 Centroid(const WorkingPoints& points, const std::vector<std::uint32_t>& sam
 // rings touch (the centroid lies at the contact). 1 for fewer than 8 samples.
 double CentroidGapRatio(const WorkingPoints& points, const std::vector<std::uint32_t>& samples);
 
+// The fewest samples whose shape (spread, depth, circle) is taken as a
+// cross-section's: fewer are a scrap of one, a bump of noise or a few stray
+// points.
+inline constexpr std::size_t kCrossSectionSamples = 16;
+
 // sqrt of the two largest eigenvalues' sum of the covariance: about the radius
 // of a tube cross-section. 0 for fewer than 3 samples.
 double Spread(const WorkingPoints& points, const std::vector<std::uint32_t>& samples);

@@ -182,6 +182,30 @@ TEST(PruneSpurs, ABranchEndingInsideTheJunctionIsPruned) {
   EXPECT_EQ(c.r.Nodes().size(), 11u);
 }
 
+TEST(PruneSpurs, AOneSlabBranchStandingOutByMoreThanItsWidthIsALimb) {
+  // The spur's tip moved out to 2.5 from the path's axis: one slab, but it
+  // stands 1.5 beyond the junction's radius (1), more than its own width
+  // (0.6), as a short thick limb does (a thumb, a sparse scan's arm). With
+  // fewer samples than a cross-section needs (8), it is pruned as before.
+  for (int count : {16, 8}) {
+    SpurCase c;
+    c.r.Remove(c.spur, ReebGraph::kNone);
+    for (std::uint32_t v : c.branch) c.r.Remove(v, ReebGraph::kNone);
+    std::vector<Vec3> pos = c.points.position;
+    std::vector<std::uint32_t> m;
+    for (const Vec3& p : testing_util::RingSamples({5, 2.5, 0}, 0.3, count, 1)) {
+      m.push_back(static_cast<std::uint32_t>(pos.size()));
+      pos.push_back(p);
+    }
+    c.points = testing_util::HandPoints(pos);
+    const std::uint32_t tip = c.r.AddNode(m, 6);
+    c.r.AddEdge(c.path[5], tip);
+    ASSERT_TRUE(PruneSpurs(c.points, SpurOptions{}, &c.r, nullptr).ok());
+    EXPECT_EQ(c.r.alive(tip), count == 16) << count << " samples";
+    EXPECT_EQ(c.r.neighbors(c.path[5]).size(), count == 16 ? 3u : 2u) << count << " samples";
+  }
+}
+
 TEST(PruneSpurs, APathHasNoSpursAndZeroOptionsPruneNothing) {
   SpurCase c;
   SpurOptions off;

@@ -97,9 +97,11 @@ absl::Status BridgeGaps(const WorkingPoints& points, const NeighborGraph& graph,
 
 // A bump of noise or a few stray points near the surface gives a short branch.
 // PruneSpurs removes branches from a junction to a tip that span fewer than
-// min_slabs slabs, or whose tip lies within min_reach times the junction's
-// radius of the junction's centre (inside the parent's body: a bump, not a
-// limb), repeatedly. Their points are labelled with the junction.
+// min_slabs slabs (unless the tip is a cross-section of at least 16 samples
+// standing out of the junction's radius by more than its own width: a short
+// limb), or whose tip lies within min_reach times the junction's radius of
+// the junction's centre (inside the parent's body: a bump, not a limb),
+// repeatedly. Their points are labelled with the junction.
 // PruneSkeletonSpurs (skeleton_spurs.h) applies min_reach once more after the
 // embedding.
 struct SpurOptions {
