@@ -472,9 +472,9 @@ absl::Status PruneSpurs(const WorkingPoints& points, const SpurOptions& options,
       const double junction_radius = Spread(points, r.members(j));
       // Beyond the paper's pruning: a branch spanning few slabs is still a
       // limb when its tip is a cross-section that stands out of the
-      // junction's by more than its own width (a thumb, a sparse scan's
-      // arm: few slabs where the slab is wide for the limb). A noise bump's
-      // or a hole's rim's tip is a few samples, or lies within that.
+      // junction's by more than its own width (a sparse scan's arm, the
+      // dragon's foot: few slabs where the slab is wide for the limb). A
+      // noise bump's or a hole's rim's tip is a few samples, or lies within.
       const std::vector<std::uint32_t>& tip = r.members(t);
       const bool short_limb = tip.size() >= kCrossSectionSamples &&
                               reach > junction_radius + 2 * Spread(points, tip);
