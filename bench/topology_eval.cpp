@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 
 #include "ogskel/core/skeletonize.h"
@@ -156,12 +157,13 @@ int main(int argc, char** argv) {
           ogskel::SkeletonizeOptions so = base;
           so.raw = raw;
           auto sk = ogskel::skeletonize({scan.xyz.data(), scan.xyz.size() / 3}, so);
+          const auto report = [&](const std::string& what) {
+            if (!verbose) return;
+            std::fprintf(stderr, "failed: %s, %s, seed %d: %s\n",
+                         std::string(ogskel::synthetic::ShapeName(shape)).c_str(), c.name, seed, what.c_str());
+          };
           if (!sk.ok()) {
-            if (verbose) {
-              std::fprintf(stderr, "failed: %s, %s, seed %d: %s\n",
-                           std::string(ogskel::synthetic::ShapeName(shape)).c_str(), c.name, seed,
-                           sk.status().ToString().c_str());
-            }
+            report(sk.status().ToString());
             continue;
           }
           const auto t = ogskel::ComputeTopology(*sk);
@@ -170,13 +172,9 @@ int main(int argc, char** argv) {
                           (JunctionsMayDiffer(shape) || int(t.junctions) == scan.truth.junctions);
           good += ok;
           if (verbose && !ok) {
-            std::fprintf(stderr,
-                         "failed: %s, %s, seed %d: components %zu cycles %zu endpoints %zu junctions %zu "
-                         "(true: 1, %d, %d, %d)\n",
-                         std::string(ogskel::synthetic::ShapeName(shape)).c_str(), c.name, seed,
-                         std::size_t(t.components), std::size_t(t.cycles), std::size_t(t.endpoints),
-                         std::size_t(t.junctions), scan.truth.cycles, scan.truth.endpoints,
-                         scan.truth.junctions);
+            report(absl::StrCat("components ", t.components, " cycles ", t.cycles, " endpoints ",
+                                t.endpoints, " junctions ", t.junctions, " (true: 1, ", scan.truth.cycles,
+                                ", ", scan.truth.endpoints, ", ", scan.truth.junctions, ")"));
           }
         }
         good_total += good;

@@ -467,18 +467,19 @@ absl::Status PruneSpurs(const WorkingPoints& points, const SpurOptions& options,
       }
       const std::uint32_t j = chain.back();
       if (r.neighbors(j).size() < 3) continue;  // a path, not a branch
+      const std::vector<std::uint32_t>& tip = r.members(t);
       const double length = double(std::llabs(r.level(t) - r.level(j))) * r.slab;
-      const double reach = geometry::Distance(Centroid(points, r.members(t)), Centroid(points, r.members(j)));
+      const double reach = geometry::Distance(Centroid(points, tip), Centroid(points, r.members(j)));
       const double junction_radius = Spread(points, r.members(j));
       // Beyond the paper's pruning: a branch spanning few slabs is still a
       // limb when its tip is a cross-section that stands out of the
       // junction's by more than its own width (a sparse scan's arm, the
       // dragon's foot: few slabs where the slab is wide for the limb). A
       // noise bump's or a hole's rim's tip is a few samples, or lies within.
-      const std::vector<std::uint32_t>& tip = r.members(t);
-      const bool short_limb = tip.size() >= kCrossSectionSamples &&
-                              reach > junction_radius + 2 * Spread(points, tip);
-      if ((length < options.min_slabs * r.slab && !short_limb) || reach < options.min_reach * junction_radius) {
+      const auto short_limb = [&] {
+        return tip.size() >= kCrossSectionSamples && reach > junction_radius + 2 * Spread(points, tip);
+      };
+      if ((length < options.min_slabs * r.slab && !short_limb()) || reach < options.min_reach * junction_radius) {
         spurs.push_back({length, t, std::move(chain)});
       }
     }
