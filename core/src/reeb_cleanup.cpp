@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <queue>
 #include <tuple>
 #include <numbers>
 #include <set>
@@ -73,6 +74,69 @@ Branches SplitPath(const ReebGraph& r, const std::vector<std::uint32_t>& path) {
 // radii apart (side by side: about 1; crossing: 0).
 constexpr double kKissAxisGap = 0.6;
 
+// A chain's samples split between two tubes: per chain piece, the samples of
+// each tube.
+using ChainHalves = std::vector<std::array<std::vector<std::uint32_t>, 2>>;
+
+// Each sample of the chain goes to the tube (lower end a or b) that reaches it
+// first along the neighbour graph, piece after piece from the bottom: a
+// multi-source Dijkstra from the samples of a and b over the edges within
+// each piece, seeded by the edges from the piece below. Where the tubes'
+// axes bend, a straight axis through the chain's ends runs through the other
+// tube, but each tube's surface still leads along itself up to the contact.
+// Samples reached by neither go with a's tube. *first_leads_to_c: a's tube
+// has more edges into c than into d at the top.
+ChainHalves GrowTubes(const WorkingPoints& points, const NeighborGraph& graph, const ReebGraph& r,
+                      const std::vector<std::uint32_t>& chain, std::uint32_t a, std::uint32_t b,
+                      std::uint32_t c, std::uint32_t d, bool* first_leads_to_c) {
+  constexpr signed char kUnset = -1;
+  std::vector<signed char> tube(points.size(), kUnset);
+  std::vector<char> in_piece(points.size(), 0);
+  for (std::uint32_t s : r.members(a)) tube[s] = 0;
+  for (std::uint32_t s : r.members(b)) tube[s] = 1;
+  ChainHalves out;
+  using Front = std::tuple<double, std::uint32_t, signed char>;  // distance, sample, tube
+  for (std::uint32_t z : chain) {
+    for (std::uint32_t s : r.members(z)) in_piece[s] = 1;
+    std::priority_queue<Front, std::vector<Front>, std::greater<Front>> front;
+    for (std::uint32_t s : r.members(z)) {
+      for (std::uint32_t e = graph.offset[s]; e < graph.offset[s + 1]; ++e) {
+        const std::uint32_t u = graph.neighbor[e];
+        if (!in_piece[u] && tube[u] != kUnset) front.push({graph.length[e], s, tube[u]});
+      }
+    }
+    while (!front.empty()) {
+      const auto [dist, s, t] = front.top();
+      front.pop();
+      if (tube[s] != kUnset) continue;
+      tube[s] = t;
+      for (std::uint32_t e = graph.offset[s]; e < graph.offset[s + 1]; ++e) {
+        const std::uint32_t u = graph.neighbor[e];
+        if (in_piece[u] && tube[u] == kUnset) front.push({dist + graph.length[e], u, t});
+      }
+    }
+    for (std::uint32_t s : r.members(z)) {
+      if (tube[s] == kUnset) tube[s] = 0;
+      in_piece[s] = 0;
+    }
+    std::array<std::vector<std::uint32_t>, 2> h;
+    for (std::uint32_t s : r.members(z)) h[tube[s]].push_back(s);
+    out.push_back(std::move(h));
+  }
+  std::vector<signed char> top(points.size(), kUnset);
+  for (std::uint32_t s : r.members(c)) top[s] = 0;
+  for (std::uint32_t s : r.members(d)) top[s] = 1;
+  std::size_t to[2] = {0, 0};
+  for (std::uint32_t s : out.back()[0]) {
+    for (std::uint32_t e = graph.offset[s]; e < graph.offset[s + 1]; ++e) {
+      const signed char t = top[graph.neighbor[e]];
+      if (t != kUnset) ++to[t];
+    }
+  }
+  *first_leads_to_c = to[0] >= to[1];
+  return out;
+}
+
 // One attempt; true when a chain was split.
 bool SplitOneKiss(const WorkingPoints& points, const NeighborGraph& graph, const KissOptions& o,
                   ReebGraph& r) {
@@ -104,38 +168,55 @@ bool SplitOneKiss(const WorkingPoints& points, const NeighborGraph& graph, const
     double pinch = 1;
     for (std::uint32_t z : chain) pinch = std::min(pinch, CentroidGapRatio(points, r.members(z)));
     if (pinch >= o.pinch_ratio) continue;
-    // Pair the tubes: of the two ways to pair the lower ends with the upper
-    // ones, the one whose axes split the chain into the more coherent halves
-    // (each sample goes to the nearer axis).
+    // Split the chain between the tubes, and pair the lower ends with the
+    // upper ones: of three splits, the one with the more coherent halves
+    // (the least pinched half, CentroidGapRatio). Two assign each sample to
+    // the nearer of two straight axes (a-c and b-d, or crossed: a-d and b-c);
+    // the third grows each lower tube into the chain (GrowTubes), which
+    // follows tubes that bend where they touch (the camel's front legs, from
+    // the chest to the knees).
     std::uint32_t a = downs[0], b = downs[1], c = ups[0], d = ups[1];
     const Vec3 ca = cen(a), cb = cen(b);
     Vec3 cc = cen(c), cd = cen(d);
-    auto split = [&](const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1, double* worst) {
-      std::vector<std::array<std::vector<std::uint32_t>, 2>> out;
-      *worst = 1;
+    // The least coherent half, 0 when a half has fewer than 8 samples.
+    auto coherence = [&](const ChainHalves& halves) {
+      double worst = 1;
+      for (const auto& h : halves) {
+        if (h[0].size() < 8 || h[1].size() < 8) return 0.0;
+        worst = std::min({worst, CentroidGapRatio(points, h[0]), CentroidGapRatio(points, h[1])});
+      }
+      return worst;
+    };
+    auto split = [&](const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1) {
+      ChainHalves out;
       for (std::uint32_t z : chain) {
         std::array<std::vector<std::uint32_t>, 2> h;
         for (std::uint32_t smp : r.members(z)) {
           const Vec3& p = points.position[smp];
           h[LineDistance(p, a0, a1) <= LineDistance(p, b0, b1) ? 0 : 1].push_back(smp);
         }
-        if (h[0].size() < 8 || h[1].size() < 8) {
-          *worst = 0;
-          return out;
-        }
-        *worst = std::min({*worst, CentroidGapRatio(points, h[0]), CentroidGapRatio(points, h[1])});
         out.push_back(std::move(h));
       }
       return out;
     };
-    double worst_half = 0, crossed = 0;
-    auto halves = split(ca, cc, cb, cd, &worst_half);
-    auto halves_crossed = split(ca, cd, cb, cc, &crossed);
-    if (crossed > worst_half) {
+    ChainHalves halves = split(ca, cc, cb, cd);
+    double worst_half = coherence(halves);
+    ChainHalves crossed = split(ca, cd, cb, cc);
+    if (const double w = coherence(crossed); w > worst_half) {
       std::swap(c, d);
       std::swap(cc, cd);
-      halves = std::move(halves_crossed);
-      worst_half = crossed;
+      halves = std::move(crossed);
+      worst_half = w;
+    }
+    bool first_leads_to_c = true;
+    ChainHalves grown = GrowTubes(points, graph, r, chain, a, b, c, d, &first_leads_to_c);
+    if (const double w = coherence(grown); w > worst_half) {
+      if (!first_leads_to_c) {
+        std::swap(c, d);
+        std::swap(cc, cd);
+      }
+      halves = std::move(grown);
+      worst_half = w;
     }
     if (worst_half < std::max(o.half_ratio, 1.1 * pinch)) continue;
     // Touching tubes pass by each other: their axes stay about the sum of

@@ -1,8 +1,8 @@
 // The clean-up passes (reeb_cleanup.h), each on a tiny hand-built Reeb graph
 // over a hand-made sample set (tubes sampled ring by ring): a spur pruned and a
 // long branch kept; a small loop across a sampling gap merged and a wide
-// tunnel kept; two touching tubes (an X) split; two components bridged across
-// a small gap and not across a large one.
+// tunnel kept; two touching tubes (an X) split, also where they bend; two
+// components bridged across a small gap and not across a large one.
 #include "ogskel/core/reeb_cleanup.h"
 
 #include <algorithm>
@@ -466,6 +466,41 @@ TEST(SimplifyLoops, ArcsOfAHoleThatFaceEachOtherAreMerged) {
   EXPECT_EQ(c.h.reeb.Nodes().size(), static_cast<std::size_t>(kLength));
 }
 
+// The Reeb graph of two tubes (tags 0 and 1) along x, 0 .. 20: levels `width`
+// wide in x; a level [x0, x1) for which joined(level, x0, x1) holds is one
+// piece holding both tubes' cross-sections, every other level one piece per
+// tube; pieces of neighbouring levels are joined when they hold the same
+// tube or one holds both. Returns the pieces holding both, level 0's aside.
+std::vector<std::uint32_t> BuildTwoTubeReeb(Hand& h, double width,
+                                            const std::function<bool(int, double, double)>& joined) {
+  h.reeb.slab = width;
+  std::vector<std::uint32_t> both, prev;
+  const int levels = static_cast<int>(std::lround(20 / width));
+  for (int level = 0; level < levels; ++level) {
+    const double x0 = level * width, x1 = x0 + width;
+    auto in_level = [&, x0, x1](std::uint32_t i) {
+      const double x = h.samples.pos[i][0];
+      return x >= x0 - 1e-9 && x < x1 - 1e-9;
+    };
+    std::vector<std::uint32_t> now;
+    if (joined(level, x0, x1)) {
+      now.push_back(h.Node(level, in_level));
+      if (level != 0) both.push_back(now.back());
+    } else {
+      for (int tag : {0, 1}) {
+        now.push_back(h.Node(level, [&, tag](std::uint32_t i) { return in_level(i) && h.samples.tag[i] == tag; }));
+      }
+    }
+    for (std::uint32_t a : prev) {
+      for (std::uint32_t b : now) {
+        if (prev.size() == 1 || now.size() == 1 || (a == prev[0]) == (b == now[0])) h.reeb.AddEdge(a, b);
+      }
+    }
+    prev = now;
+  }
+  return both;
+}
+
 // Two parallel tubes along x at y = -+d, joined at both ends by a node holding
 // both: a tunnel of the shape.
 struct TwoTubes {
@@ -474,28 +509,7 @@ struct TwoTubes {
     AddTube(h.samples, 0, {0, -d, 0}, {1, 0, 0}, 0, 20);
     AddTube(h.samples, 1, {0, d, 0}, {1, 0, 0}, 0, 20);
     h.Finish();
-    h.reeb.slab = 1;
-    std::vector<std::uint32_t> prev;
-    for (int level = 0; level < 20; ++level) {
-      auto in_level = [&, level](std::uint32_t i) {
-        const double x = h.samples.pos[i][0];
-        return x >= level - 1e-9 && x < level + 1 - 1e-9;
-      };
-      std::vector<std::uint32_t> now;
-      if (level == 0 || level == 19) {
-        now.push_back(h.Node(level, in_level));
-      } else {
-        for (int tag : {0, 1}) {
-          now.push_back(h.Node(level, [&, tag](std::uint32_t i) { return in_level(i) && h.samples.tag[i] == tag; }));
-        }
-      }
-      for (std::uint32_t a : prev) {
-        for (std::uint32_t b : now) {
-          if (prev.size() == 1 || now.size() == 1 || (a == prev[0]) == (b == now[0])) h.reeb.AddEdge(a, b);
-        }
-      }
-      prev = now;
-    }
+    BuildTwoTubeReeb(h, 1, [](int level, double, double) { return level == 0 || level == 19; });
   }
 };
 
@@ -536,12 +550,17 @@ TEST(SimplifyLoops, TwoSeparateTubesCloseTogetherAreNotFused) {
 
 // ---- SplitKisses -----------------------------------------------------------------
 
+// The Reeb graph of two tubes that touch for x in 8.6 .. 11.4, joined at the
+// bottom (level 0 holds both, like legs at a hip), free at the top: where they
+// touch each slab is one piece holding both cross-sections, so the Reeb graph
+// has a loop closing there. Returns those pieces.
+std::vector<std::uint32_t> BuildKissReeb(Hand& h, double width = 1) {
+  return BuildTwoTubeReeb(h, width, [](int level, double x0, double x1) { return level == 0 || (x1 > 8.6 && x0 < 11.4); });
+}
+
 // Two tubes crossing like an X in 3-D: A along (1, 0.3, 0) at z = +1, B along
 // (1, -0.3, 0) at z = -1; their surfaces touch at x = 10 and lie within an
-// edge's reach (0.17) of each other for x in 8.6 .. 11.4. Levels of 1 in x.
-// Joined at the bottom (level 0 holds both, like legs at a hip), free at the
-// top; where they touch (levels 8 .. 11) each slab is one piece holding both
-// cross-sections, so the Reeb graph has a loop closing there.
+// edge's reach (0.17) of each other for x in 8.6 .. 11.4.
 struct Kiss {
   Hand h;
   std::vector<std::uint32_t> kiss;
@@ -549,31 +568,58 @@ struct Kiss {
     AddTube(h.samples, 0, {0, -3, 1}, {1, 0.3, 0}, 0, 20);
     AddTube(h.samples, 1, {0, 3, -1}, {1, -0.3, 0}, 0, 20);
     h.Finish();
-    h.reeb.slab = 1;
-    std::vector<std::uint32_t> prev;
-    for (int level = 0; level < 20; ++level) {
-      auto in_level = [&, level](std::uint32_t i) {
-        const double x = h.samples.pos[i][0];
-        return x >= level && x < level + 1;
-      };
-      std::vector<std::uint32_t> now;
-      if (level == 0 || (level >= 8 && level <= 11)) {
-        now.push_back(h.Node(level, in_level));
-        if (level != 0) kiss.push_back(now.back());
-      } else {
-        for (int tag : {0, 1}) {
-          now.push_back(h.Node(level, [&, tag](std::uint32_t i) { return in_level(i) && h.samples.tag[i] == tag; }));
-        }
-      }
-      for (std::uint32_t a : prev) {
-        for (std::uint32_t b : now) {
-          if (prev.size() == 1 || now.size() == 1 || (a == prev[0]) == (b == now[0])) h.reeb.AddEdge(a, b);
-        }
-      }
-      prev = now;
-    }
+    kiss = BuildKissReeb(h);
   }
 };
+
+// The same X, both tubes bending together where they touch: their axes rise
+// by `bow` (in z, across the contact) in a smooth bump over x = 7.5 .. 12.5,
+// so that a straight line between the centroids of a tube's pieces below and
+// above the contact runs through the other tube there (rings in the planes
+// x = const, 63 samples each, 0.1 apart in x). Levels of 0.5: six pieces
+// hold both tubes.
+struct BentKiss {
+  Hand h;
+  std::vector<std::uint32_t> kiss;
+  double bow;
+  explicit BentKiss(double bow_) : bow(bow_) {
+    for (int tag : {0, 1}) {
+      for (int i = 0; i < 200; ++i) {
+        const double x = 0.1 * i;
+        const Vec3 c = Axis(tag, x);
+        for (int k = 0; k < 63; ++k) {
+          const double t = 2 * kPi * k / 63;
+          h.samples.pos.push_back({x, c[1] + std::cos(t), c[2] + std::sin(t)});
+          h.samples.tag.push_back(tag);
+        }
+      }
+    }
+    h.Finish();
+    kiss = BuildKissReeb(h, 0.5);
+  }
+  // Tube `tag`'s axis at x.
+  Vec3 Axis(int tag, double x) const {
+    const double side = tag == 0 ? 1 : -1;
+    const double u = (x - 10) / 2.5;
+    const double rise = std::abs(u) < 1 ? bow * std::pow(std::cos(0.5 * kPi * u), 2) : 0.0;
+    return {x, side * (-3 + 0.3 * x), side + rise};
+  }
+};
+
+// Every node above the bottom holds samples of one tube only, and each tube
+// is a path again from the bottom to its free end.
+void ExpectTubesApart(const Hand& h) {
+  for (std::uint32_t v : h.reeb.Nodes()) {
+    if (h.reeb.level(v) == 0) continue;
+    int tags[2] = {0, 0};
+    for (std::uint32_t s : h.reeb.members(v)) ++tags[h.samples.tag[s]];
+    EXPECT_TRUE(tags[0] == 0 || tags[1] == 0)
+        << "node " << v << " at level " << h.reeb.level(v) << " holds " << tags[0] << " + " << tags[1];
+  }
+  std::size_t ends = 0;
+  for (std::uint32_t v : h.reeb.Nodes()) ends += h.reeb.neighbors(v).size() == 1;
+  EXPECT_EQ(ends, 2u);
+}
 
 TEST(SplitKisses, TwoTouchingTubesAreSplit) {
   Kiss c;
@@ -584,15 +630,36 @@ TEST(SplitKisses, TwoTouchingTubesAreSplit) {
   for (std::uint32_t v : c.kiss) EXPECT_FALSE(c.h.reeb.alive(v));
   EXPECT_EQ(c.h.reeb.Nodes().size(), before + 4);  // 4 pieces, each in two
   EXPECT_EQ(Components(c.h.reeb), 1u);
-  // Every node now holds samples of one tube only (the bottom: both).
+  ExpectTubesApart(c.h);
+}
+
+TEST(SplitKisses, TubesBendingWhereTheyTouchAreSplitAlongTheirSurfaces) {
+  // Bent by 1.4 radii where they touch: a straight axis through a tube's
+  // pieces below and above the contact passes near the other tube, and half
+  // of that tube's cross-section would go with it. Grown along each tube's
+  // surface, every piece's halves stay on their own tubes: each new node's
+  // centroid lies within half a radius of its tube's axis (the straight
+  // split puts some 0.68 radii off, this one at most 0.33).
+  BentKiss c(1.4);
+  ASSERT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  const std::size_t before = c.h.reeb.Nodes().size();
+  ASSERT_TRUE(SplitKisses(c.h.points, c.h.graph, KissOptions{}, &c.h.reeb, nullptr).ok());
+  EXPECT_TRUE(c.h.reeb.FindLoops().empty());
+  for (std::uint32_t v : c.kiss) EXPECT_FALSE(c.h.reeb.alive(v));
+  EXPECT_EQ(c.h.reeb.Nodes().size(), before + c.kiss.size());
+  EXPECT_EQ(Components(c.h.reeb), 1u);
   for (std::uint32_t v : c.h.reeb.Nodes()) {
     if (c.h.reeb.level(v) == 0) continue;
+    Vec3 centroid{0, 0, 0};
     int tags[2] = {0, 0};
-    for (std::uint32_t s : c.h.reeb.members(v)) ++tags[c.h.samples.tag[s]];
-    EXPECT_TRUE(tags[0] == 0 || tags[1] == 0)
+    for (std::uint32_t s : c.h.reeb.members(v)) {
+      for (int a = 0; a < 3; ++a) centroid[a] += c.h.samples.pos[s][a] / double(c.h.reeb.members(v).size());
+      ++tags[c.h.samples.tag[s]];
+    }
+    const Vec3 axis = c.Axis(tags[1] > tags[0] ? 1 : 0, centroid[0]);
+    EXPECT_LT(std::hypot(centroid[1] - axis[1], centroid[2] - axis[2]), 0.5)
         << "node " << v << " at level " << c.h.reeb.level(v) << " holds " << tags[0] << " + " << tags[1];
   }
-  // Each tube is a path again from the bottom to its free end: two ends.
   std::size_t ends = 0;
   for (std::uint32_t v : c.h.reeb.Nodes()) ends += c.h.reeb.neighbors(v).size() == 1;
   EXPECT_EQ(ends, 2u);

@@ -24,7 +24,9 @@ namespace ogskel {
 // short chain of pieces that hold both tubes' cross-sections, pinched where
 // they touch, with two tubes entering and two leaving (an X). SplitKisses
 // splits such a chain into one chain per tube, assigning each sample to the
-// nearer of the two tubes' axes.
+// nearer of the two tubes' straight axes or to the tube that reaches it first
+// along the neighbour graph (tubes that bend where they touch), whichever
+// leaves the less pinched halves.
 struct KissOptions {
   bool enabled = true;
   // A piece is pinched when the distance from its centroid to its nearest
