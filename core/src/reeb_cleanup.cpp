@@ -373,6 +373,12 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
         local = std::max(local, sp[sp.size() / 2]);
       }
       bool spurious = width < options.min_width * local;
+      // A gap between two scraps is no tunnel's: each branch of a tunnel is a
+      // tube, whose pieces are whole cross-sections.
+      if (!spurious && widest.first != kNone) {
+        spurious = r.members(widest.first).size() < kCrossSectionSamples &&
+                   r.members(widest.second).size() < kCrossSectionSamples;
+      }
       // In a one-sided scan every part of the surface has holes where it faces
       // away, and the winding number cannot tell them from tunnels (both are
       // open on the far side): there a loop must be wider than its branches.

@@ -502,12 +502,12 @@ std::vector<std::uint32_t> BuildTwoTubeReeb(Hand& h, double width,
 }
 
 // Two parallel tubes along x at y = -+d, joined at both ends by a node holding
-// both: a tunnel of the shape.
+// both: a tunnel of the shape. `keep` thins the samples (AddTube's).
 struct TwoTubes {
   Hand h;
-  explicit TwoTubes(double d) {
-    AddTube(h.samples, 0, {0, -d, 0}, {1, 0, 0}, 0, 20);
-    AddTube(h.samples, 1, {0, d, 0}, {1, 0, 0}, 0, 20);
+  explicit TwoTubes(double d, const std::function<bool(double, double)>& keep = nullptr) {
+    AddTube(h.samples, 0, {0, -d, 0}, {1, 0, 0}, 0, 20, keep);
+    AddTube(h.samples, 1, {0, d, 0}, {1, 0, 0}, 0, 20, keep);
     h.Finish();
     BuildTwoTubeReeb(h, 1, [](int level, double, double) { return level == 0 || level == 19; });
   }
@@ -527,6 +527,32 @@ TEST(SimplifyLoops, WideTunnelIsKept) {
     EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
     EXPECT_EQ(c.h.reeb.Nodes().size(), nodes);
   }
+}
+
+TEST(SimplifyLoops, AGapBetweenScrapsIsNoTunnel) {
+  // The wide tunnel of two tubes 8 apart, sampled so sparsely that a slab
+  // piece holds 2 rings of 7 samples (14, fewer than a cross-section's 16):
+  // its loop is not kept. With 9 samples a ring (18 a piece) it is.
+  auto rings_of = [](int per_ring) {
+    return [per_ring](double x, double angle) {
+      const long k = std::lround(angle * 63 / (2 * kPi));
+      return std::abs(x / 0.5 - std::round(x / 0.5)) < 1e-6 && k % (63 / per_ring) == 0;
+    };
+  };
+  TwoTubes scraps(4, rings_of(7));
+  ASSERT_EQ(scraps.h.reeb.FindLoops().size(), 1u);
+  for (std::uint32_t v : scraps.h.reeb.Nodes()) {
+    if (scraps.h.reeb.level(v) != 0 && scraps.h.reeb.level(v) != 19) {
+      ASSERT_EQ(scraps.h.reeb.members(v).size(), 14u);
+    }
+  }
+  ASSERT_TRUE(SimplifyLoops(scraps.h.points, scraps.h.graph, LoopOptions{}, &scraps.h.reeb, nullptr).ok());
+  EXPECT_TRUE(scraps.h.reeb.FindLoops().empty());
+
+  TwoTubes sections(4, rings_of(9));
+  ASSERT_EQ(sections.h.reeb.FindLoops().size(), 1u);
+  ASSERT_TRUE(SimplifyLoops(sections.h.points, sections.h.graph, LoopOptions{}, &sections.h.reeb, nullptr).ok());
+  EXPECT_EQ(sections.h.reeb.FindLoops().size(), 1u);
 }
 
 TEST(SimplifyLoops, TwoSeparateTubesCloseTogetherAreNotFused) {

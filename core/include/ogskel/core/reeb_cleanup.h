@@ -47,7 +47,9 @@ absl::Status SplitKisses(const WorkingPoints& points, const NeighborGraph& graph
 // branches enclose is empty. SimplifyLoops merges the branches of every other
 // loop, level by level:
 //  - loops around a gap narrower than min_width spacings (sampling gaps, not
-//    tunnels the data can resolve);
+//    tunnels the data can resolve), or whose widest gap lies between two
+//    scraps (pieces of fewer than 16 samples: a claw's tip, a one-sided
+//    view's silhouette), which no cross-section of a tunnel is;
 //  - loops whose branches enclose the inside of the shape (a hole in the
 //    surface, a one-sided view): the generalized winding number (Jacobson et
 //    al. 2013) of the sampled surface, with normals pointing to their piece's
