@@ -66,19 +66,25 @@ absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
   // almost every query; the few isolated samples (strays) go to a k-d tree.
   const PointGrid grid(points.position, GridCell(points, k + 1));
   std::unique_ptr<KdTree> tree;  // built on first need
-  auto nearest = [&](std::uint32_t i, std::size_t count) {  // itself first
+  auto nearest = [&](std::uint32_t i, std::size_t count, const PointGrid::Block* around) {  // itself first
     count = std::min(count, n);
-    if (!grid.Nearest(points.position[i], count, 2, &found)) {
+    if (!grid.Nearest(points.position[i], count, 2, &found, around)) {
       if (!tree) tree = std::make_unique<KdTree>(points.position);
       tree->Nearest(points.position[i], count, &found);
     }
   };
+  // Queries go cell by cell, so that a cell's points share the lookup of the
+  // cells around it (the results do not depend on the order).
   std::vector<double> all_spacing(n, 0);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    if ((i % 4096) == 0 && control && control->cancelled()) return Cancelled();
-    nearest(i, k + 1);
-    all_spacing[i] = std::sqrt(found.back().first);
-    g.spacing[i] = all_spacing[i];
+  for (std::size_t c = 0; c < grid.CellCount(); ++c) {
+    if ((c % 1024) == 0 && control && control->cancelled()) return Cancelled();
+    const PointGrid::Block around = grid.Around(c);
+    for (auto [it, end] = grid.Points(c); it != end; ++it) {
+      const std::uint32_t i = *it;
+      nearest(i, k + 1, &around);
+      all_spacing[i] = std::sqrt(found.back().first);
+      g.spacing[i] = all_spacing[i];
+    }
   }
   if (options.stray_factor > 0 && n > k + 1) {
     const double median = Median(all_spacing);
@@ -97,7 +103,7 @@ absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
   if (any_stray) {
     for (std::uint32_t i : kept) {
       for (std::size_t want = 2 * (k + 1);; want *= 2) {
-        nearest(i, want);
+        nearest(i, want, nullptr);
         std::size_t seen = 0;
         for (const auto& [d2, j] : found) {
           if (j == i || g.stray[j]) continue;
@@ -124,16 +130,21 @@ absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
   std::vector<std::uint32_t> degree(n, 0);
   std::vector<std::pair<std::uint32_t, std::uint32_t>> half;  // (row, neighbour)
   std::vector<PointGrid::Neighbor> near;
-  for (std::uint32_t i : kept) {
-    if ((i % 4096) == 0 && control && control->cancelled()) return Cancelled();
-    near.clear();
-    grid.WithinRadius(points.position[i], options.edge_radius * g.spacing[i], &near);
-    for (const auto& [d2, j] : near) {
-      if (j == i || g.stray[j]) continue;
-      half.push_back({i, j});
-      half.push_back({j, i});
-      ++degree[i];
-      ++degree[j];
+  for (std::size_t c = 0; c < grid.CellCount(); ++c) {
+    if ((c % 1024) == 0 && control && control->cancelled()) return Cancelled();
+    const PointGrid::Block around = grid.Around(c);
+    for (auto [it, end] = grid.Points(c); it != end; ++it) {
+      const std::uint32_t i = *it;
+      if (g.stray[i]) continue;
+      near.clear();
+      grid.WithinRadius(points.position[i], options.edge_radius * g.spacing[i], &near, &around);
+      for (const auto& [d2, j] : near) {
+        if (j == i || g.stray[j]) continue;
+        half.push_back({i, j});
+        half.push_back({j, i});
+        ++degree[i];
+        ++degree[j];
+      }
     }
   }
   std::vector<std::uint32_t> start(n + 1, 0);

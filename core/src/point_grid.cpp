@@ -3,11 +3,29 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 namespace ogskel {
 namespace {
 
 constexpr std::uint64_t kEmpty = std::numeric_limits<std::uint64_t>::max();
+
+// The 26 cells around a cell, those sharing a face first, then an edge, then
+// only a corner.
+constexpr auto kShellOne = [] {
+  std::array<std::array<int, 3>, 26> out{};
+  int t = 0;
+  for (int nonzero = 1; nonzero <= 3; ++nonzero) {
+    for (int x = -1; x <= 1; ++x) {
+      for (int y = -1; y <= 1; ++y) {
+        for (int z = -1; z <= 1; ++z) {
+          if ((x != 0) + (y != 0) + (z != 0) == nonzero) out[t++] = {x, y, z};
+        }
+      }
+    }
+  }
+  return out;
+}();
 
 std::uint64_t Hash(std::uint64_t k) {  // splitmix64 finaliser
   k ^= k >> 30;
@@ -56,9 +74,13 @@ PointGrid::PointGrid(const std::vector<Point>& points, double cell)
   table_key_.assign(size, kEmpty);
   table_begin_.assign(size, 0);
   table_end_.assign(size, 0);
+  cell_key_.reserve(cells);
+  cell_begin_.reserve(cells + 1);
   for (std::size_t t = 0; t < n;) {
     std::size_t u = t + 1;
     while (u < n && keyed[u].first == keyed[t].first) ++u;
+    cell_key_.push_back(keyed[t].first);
+    cell_begin_.push_back(static_cast<std::uint32_t>(t));
     std::uint64_t slot = Hash(keyed[t].first) & mask_;
     while (table_key_[slot] != kEmpty) slot = (slot + 1) & mask_;
     table_key_[slot] = keyed[t].first;
@@ -66,6 +88,24 @@ PointGrid::PointGrid(const std::vector<Point>& points, double cell)
     table_end_[slot] = static_cast<std::uint32_t>(u);
     t = u;
   }
+  cell_begin_.push_back(static_cast<std::uint32_t>(n));
+}
+
+PointGrid::Block PointGrid::Around(std::size_t c) const {
+  const std::uint64_t m = (1u << 21) - 1;
+  Block b;
+  b.x = std::int64_t(cell_key_[c] & m);
+  b.y = std::int64_t((cell_key_[c] >> 21) & m);
+  b.z = std::int64_t((cell_key_[c] >> 42) & m);
+  int t = 0;
+  for (std::int64_t z = b.z - 1; z <= b.z + 1; ++z) {
+    for (std::int64_t y = b.y - 1; y <= b.y + 1; ++y) {
+      for (std::int64_t x = b.x - 1; x <= b.x + 1; ++x, ++t) {
+        std::tie(b.begin[t], b.end[t]) = Cell(x, y, z);
+      }
+    }
+  }
+  return b;
 }
 
 std::pair<std::uint32_t, std::uint32_t> PointGrid::Cell(std::int64_t x, std::int64_t y, std::int64_t z) const {
@@ -77,16 +117,15 @@ std::pair<std::uint32_t, std::uint32_t> PointGrid::Cell(std::int64_t x, std::int
   }
 }
 
-bool PointGrid::Nearest(const Point& q, std::size_t k, int max_shells, std::vector<Neighbor>* out) const {
+bool PointGrid::Nearest(const Point& q, std::size_t k, int max_shells, std::vector<Neighbor>* out,
+                        const Block* around) const {
   std::vector<Neighbor>& best = *out;
   best.clear();
   if (order_.empty() || k == 0) return true;
-  const std::int64_t cx = std::int64_t(std::floor((q[0] - origin_[0]) * inv_cell_));
-  const std::int64_t cy = std::int64_t(std::floor((q[1] - origin_[1]) * inv_cell_));
-  const std::int64_t cz = std::int64_t(std::floor((q[2] - origin_[2]) * inv_cell_));
+  const std::int64_t cx = CellOf(q[0], 0), cy = CellOf(q[1], 1), cz = CellOf(q[2], 2);
   double worst = std::numeric_limits<double>::infinity();
   auto scan = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-    const auto [lo, hi] = Cell(x, y, z);
+    const auto [lo, hi] = CellNear(x, y, z, around);
     for (std::uint32_t t = lo; t < hi; ++t) {
       const Point& p = ordered_[t];
       const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
@@ -99,17 +138,41 @@ bool PointGrid::Nearest(const Point& q, std::size_t k, int max_shells, std::vect
       if (best.size() == k) worst = best.back().first;
     }
   };
+  // A cell none of whose points can enter the k best is skipped: q's
+  // distance to its box is beyond the k-th distance so far.
+  auto visit = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
+    if (best.size() == k) {
+      const std::int64_t c[3] = {x, y, z};
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) {
+        const double lo = origin_[a] + double(c[a]) * cell_, hi = lo + cell_;
+        const double t = q[a] < lo ? lo - q[a] : q[a] > hi ? q[a] - hi : 0;
+        d2 += t * t;
+      }
+      if (d2 > worst) return;
+    }
+    scan(x, y, z);
+  };
   // Shells of Chebyshev radius R; after shell R every unvisited point is at
-  // least R cells away from q.
-  for (std::int64_t r = 0; r <= max_shells; ++r) {
+  // least R cells away from q. Shell 1 (where most queries end) goes from
+  // the cells sharing a face with q's to those sharing only a corner, so the
+  // k-th distance shrinks early and more of the far cells are skipped.
+  scan(cx, cy, cz);
+  for (const auto& d : kShellOne) visit(cx + d[0], cy + d[1], cz + d[2]);
+  for (std::int64_t r = 0; r <= std::min<std::int64_t>(1, max_shells); ++r) {
+    const double reach = double(r) * cell_;
+    if (best.size() == k && best.back().first <= reach * reach) return true;
+    if (best.size() == order_.size()) return true;
+  }
+  for (std::int64_t r = 2; r <= max_shells; ++r) {
     for (std::int64_t x = cx - r; x <= cx + r; ++x) {
       for (std::int64_t y = cy - r; y <= cy + r; ++y) {
         const bool edge_xy = x == cx - r || x == cx + r || y == cy - r || y == cy + r;
         if (edge_xy) {
-          for (std::int64_t z = cz - r; z <= cz + r; ++z) scan(x, y, z);
+          for (std::int64_t z = cz - r; z <= cz + r; ++z) visit(x, y, z);
         } else {
-          scan(x, y, cz - r);
-          if (r > 0) scan(x, y, cz + r);
+          visit(x, y, cz - r);
+          visit(x, y, cz + r);
         }
       }
     }
@@ -124,19 +187,15 @@ bool PointGrid::Nearest(const Point& q, std::size_t k, int max_shells, std::vect
 
 namespace ogskel {
 
-void PointGrid::WithinRadius(const Point& q, double r, std::vector<Neighbor>* out) const {
+void PointGrid::WithinRadius(const Point& q, double r, std::vector<Neighbor>* out, const Block* around) const {
   if (order_.empty()) return;
   const double r2 = r * r;
-  const std::int64_t lo[3] = {std::int64_t(std::floor((q[0] - r - origin_[0]) * inv_cell_)),
-                              std::int64_t(std::floor((q[1] - r - origin_[1]) * inv_cell_)),
-                              std::int64_t(std::floor((q[2] - r - origin_[2]) * inv_cell_))};
-  const std::int64_t hi[3] = {std::int64_t(std::floor((q[0] + r - origin_[0]) * inv_cell_)),
-                              std::int64_t(std::floor((q[1] + r - origin_[1]) * inv_cell_)),
-                              std::int64_t(std::floor((q[2] + r - origin_[2]) * inv_cell_))};
+  const std::int64_t lo[3] = {CellOf(q[0] - r, 0), CellOf(q[1] - r, 1), CellOf(q[2] - r, 2)};
+  const std::int64_t hi[3] = {CellOf(q[0] + r, 0), CellOf(q[1] + r, 1), CellOf(q[2] + r, 2)};
   for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {
     for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
       for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {
-        const auto [b, e] = Cell(x, y, z);
+        const auto [b, e] = CellNear(x, y, z, around);
         for (std::uint32_t t = b; t < e; ++t) {
           const Point& p = ordered_[t];
           const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -22,16 +23,50 @@ class PointGrid {
   // order. O(n).
   PointGrid(const std::vector<Point>& points, double cell);
 
+  // The ranges of the 27 cells around one cell (itself and its neighbours
+  // sharing a face, edge or corner), looked up once for all queries from
+  // the points of that cell: about five points a cell share the 27 hashed
+  // lookups (Around).
+  struct Block {
+    std::int64_t x = 0, y = 0, z = 0;  // the centre cell
+    std::uint32_t begin[27] = {}, end[27] = {};
+  };
+
+  // The number of occupied cells; cell c's points are Points(c) (ids).
+  std::size_t CellCount() const { return cell_key_.size(); }
+  std::pair<const std::uint32_t*, const std::uint32_t*> Points(std::size_t c) const {
+    return {order_.data() + cell_begin_[c], order_.data() + cell_begin_[c + 1]};
+  }
+  Block Around(std::size_t c) const;
+
   // The k nearest points to q, nearest first, ties by index, when they lie
   // within max_shells cells of q's cell; false (and `out` unspecified) when
-  // that is not certain (an isolated point: ask a k-d tree).
-  bool Nearest(const Point& q, std::size_t k, int max_shells, std::vector<Neighbor>* out) const;
+  // that is not certain (an isolated point: ask a k-d tree). `around`: the
+  // block of q's cell, or null.
+  bool Nearest(const Point& q, std::size_t k, int max_shells, std::vector<Neighbor>* out,
+               const Block* around = nullptr) const;
 
   // Every point within distance r of q (unsorted), appended to `out` as
-  // (squared distance, index).
-  void WithinRadius(const Point& q, double r, std::vector<Neighbor>* out) const;
+  // (squared distance, index). `around`: the block of q's cell, or null.
+  void WithinRadius(const Point& q, double r, std::vector<Neighbor>* out, const Block* around = nullptr) const;
 
  private:
+  std::int64_t CellOf(double v, int axis) const {
+    return std::int64_t(std::floor((v - origin_[axis]) * inv_cell_));
+  }
+  // Range of cell (x, y, z), from `around` when it holds it.
+  std::pair<std::uint32_t, std::uint32_t> CellNear(std::int64_t x, std::int64_t y, std::int64_t z,
+                                                   const Block* around) const {
+    if (around) {
+      const std::int64_t dx = x - around->x + 1, dy = y - around->y + 1, dz = z - around->z + 1;
+      if (dx >= 0 && dx < 3 && dy >= 0 && dy < 3 && dz >= 0 && dz < 3) {
+        const int t = int((dz * 3 + dy) * 3 + dx);
+        return {around->begin[t], around->end[t]};
+      }
+    }
+    return Cell(x, y, z);
+  }
+
   std::uint64_t Key(std::int64_t x, std::int64_t y, std::int64_t z) const;
   // Range of order_ holding cell (x, y, z); empty when there is none.
   std::pair<std::uint32_t, std::uint32_t> Cell(std::int64_t x, std::int64_t y, std::int64_t z) const;
@@ -40,6 +75,8 @@ class PointGrid {
   Point origin_;
   std::vector<std::uint32_t> order_;  // point ids, cell by cell
   std::vector<Point> ordered_;        // their positions, for sequential scans
+  std::vector<std::uint64_t> cell_key_;     // occupied cells' keys, in order
+  std::vector<std::uint32_t> cell_begin_;   // CellCount() + 1 offsets into order_
   // Open-addressing table: key -> [begin, end) in order_.
   std::vector<std::uint64_t> table_key_;
   std::vector<std::uint32_t> table_begin_, table_end_;

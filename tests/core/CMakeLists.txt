@@ -7,6 +7,7 @@ set(OGSKEL_CORE_TEST_SOURCES
   octree_graph_test.cpp
   reduction_test.cpp
   working_points_test.cpp
+  point_grid_test.cpp
   neighbor_graph_test.cpp
   reeb_graph_test.cpp
   reeb_cleanup_test.cpp
@@ -21,5 +22,6 @@ endif()
 ogskel_test(core_tests
   SOURCES ${OGSKEL_CORE_TEST_SOURCES}
   LIBS ogskel_core ogskel_synthetic)
-# winding_test.cpp tests a private helper of the core (core/src/winding.h).
+# winding_test.cpp and point_grid_test.cpp test private helpers of the core
+# (core/src/winding.h, core/src/point_grid.h).
 target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
