@@ -194,6 +194,9 @@ class MedialPlacer {
         for (int j = -half; j <= half; ++j) {
           for (int k = -half; k <= half; ++k) {
             const Vec3 q{centre[0] + i * step[0], centre[1] + j * step[1], centre[2] + k * step[2]};
+            // Most of the box is shallower than the best so far: a sample
+            // within best_d settles that without the nearest one's search.
+            if (best_d > 0 && tree_.AnyWithin(q, best_d)) continue;
             const double d = std::sqrt(tree_.NearestOne(q, kNone).first);
             if (d > best_d) candidates.push_back({d, q});
           }

@@ -1,6 +1,7 @@
 #include "kd_tree.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 namespace ogskel {
@@ -126,6 +127,32 @@ KdTree::Neighbor KdTree::NearestOne(const Point& q, std::uint32_t exclude) const
     stack[top++] = left_first ? node.left : node.right;
   }
   return best;
+}
+
+bool KdTree::AnyWithin(const Point& q, double r) const {
+  if (nodes_.empty() || !(r >= 0)) return false;
+  // r^2 rounded may fall below a squared distance whose root is still <= r:
+  // boxes and points are screened against a slightly larger bound, and a
+  // point counts when its distance, as callers take it (the root), is <= r.
+  const double r2 = r * r * (1 + 8 * std::numeric_limits<double>::epsilon());
+  std::uint32_t stack[64];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& node = nodes_[stack[--top]];
+    if (BoxDistance2(node, q) > r2) continue;
+    if (node.left == 0) {
+      for (std::uint32_t t = node.begin; t < node.end; ++t) {
+        const double d2 = Distance2(ordered_[t], q);
+        if (d2 <= r2 && std::sqrt(d2) <= r) return true;
+      }
+      continue;
+    }
+    const bool left_first = q[node.axis] < node.split;
+    stack[top++] = left_first ? node.right : node.left;
+    stack[top++] = left_first ? node.left : node.right;
+  }
+  return false;
 }
 
 }  // namespace ogskel

@@ -26,6 +26,12 @@ class KdTree {
   // none); {infinity, UINT32_MAX} for an empty tree.
   Neighbor NearestOne(const Point& q, std::uint32_t exclude) const;
 
+  // Whether some point lies within distance r of q (sqrt(|p - q|^2) <= r,
+  // so that it agrees with sqrt(NearestOne(q).first) <= r). Stops at the
+  // first one found and looks only where one could be: a cheap answer to
+  // "is q deeper than r?" before a NearestOne.
+  bool AnyWithin(const Point& q, double r) const;
+
  private:
   struct Node {
     std::uint32_t begin, end;  // range of order_

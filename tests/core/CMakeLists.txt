@@ -8,6 +8,7 @@ set(OGSKEL_CORE_TEST_SOURCES
   reduction_test.cpp
   working_points_test.cpp
   point_grid_test.cpp
+  kd_tree_test.cpp
   neighbor_graph_test.cpp
   reeb_graph_test.cpp
   reeb_cleanup_test.cpp
@@ -22,6 +23,6 @@ endif()
 ogskel_test(core_tests
   SOURCES ${OGSKEL_CORE_TEST_SOURCES}
   LIBS ogskel_core ogskel_synthetic)
-# winding_test.cpp and point_grid_test.cpp test private helpers of the core
-# (core/src/winding.h, core/src/point_grid.h).
+# winding_test.cpp, point_grid_test.cpp and kd_tree_test.cpp test private
+# helpers of the core (core/src/winding.h, point_grid.h, kd_tree.h).
 target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
