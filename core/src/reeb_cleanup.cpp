@@ -115,12 +115,12 @@ ChainHalves GrowTubes(const WorkingPoints& points, const NeighborGraph& graph, c
         if (in_piece[u] && tube[u] == kUnset) front.push({dist + graph.length[e], u, t});
       }
     }
+    std::array<std::vector<std::uint32_t>, 2> h;
     for (std::uint32_t s : r.members(z)) {
       if (tube[s] == kUnset) tube[s] = 0;
       in_piece[s] = 0;
+      h[tube[s]].push_back(s);
     }
-    std::array<std::vector<std::uint32_t>, 2> h;
-    for (std::uint32_t s : r.members(z)) h[tube[s]].push_back(s);
     out.push_back(std::move(h));
   }
   std::vector<signed char> top(points.size(), kUnset);
