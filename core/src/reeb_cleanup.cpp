@@ -560,11 +560,17 @@ absl::Status PruneSpurs(const WorkingPoints& points, const SpurOptions& options,
       const double junction_radius = Spread(points, r.members(j));
       // Beyond the paper's pruning: a branch spanning few slabs is still a
       // limb when its tip is a cross-section that stands out of the
-      // junction's by more than its own width (a sparse scan's arm, the
-      // dragon's foot: few slabs where the slab is wide for the limb). A
-      // noise bump's or a hole's rim's tip is a few samples, or lies within.
+      // junction's radius by more than its own radius (a sparse scan's arm,
+      // the dragon's foot, a tree's twig: few slabs where the slab is wide
+      // for the limb). Its own radius, not its width: the tip's centroid
+      // lies inside the limb's end, and the radius of a large junction
+      // piece overstates how far the junction reaches towards the limb
+      // (measured against its width, bench/RESULTS.md: realmesh recall up
+      // in 29 of 231 cases and down in 1, passes unchanged; topology_eval's
+      // three-level trees 11 -> 20 of 36 at 100k points). A noise bump's or a
+      // hole's rim's tip is a few samples, or lies within.
       const auto short_limb = [&] {
-        return tip.size() >= kCrossSectionSamples && reach > junction_radius + 2 * Spread(points, tip);
+        return tip.size() >= kCrossSectionSamples && reach > junction_radius + Spread(points, tip);
       };
       if ((length < options.min_slabs * r.slab && !short_limb()) || reach < options.min_reach * junction_radius) {
         spurs.push_back({length, t, std::move(chain)});

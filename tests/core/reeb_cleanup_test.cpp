@@ -123,7 +123,9 @@ struct SpurCase {
     };
     std::vector<std::size_t> p_ring, b_ring;
     for (int i = 0; i <= 10; ++i) p_ring.push_back(ring({double(i), 0, 0}, 1, 0));
-    const std::size_t s_ring = ring({5, 1.3, 0}, 0.3, 1);
+    // The spur stands out of the junction (radius 1) by half its own radius:
+    // a bump, not a limb.
+    const std::size_t s_ring = ring({5, 1.15, 0}, 0.3, 1);
     for (int i = 1; i <= 5; ++i) b_ring.push_back(ring({5, 1.5 + i, 0}, 0.5, 1));
     points = testing_util::HandPoints(pos);
     r.slab = 1;
@@ -182,18 +184,26 @@ TEST(PruneSpurs, ABranchEndingInsideTheJunctionIsPruned) {
   EXPECT_EQ(c.r.Nodes().size(), 11u);
 }
 
-TEST(PruneSpurs, AOneSlabBranchStandingOutByMoreThanItsWidthIsALimb) {
-  // The spur's tip moved out to 2.5 from the path's axis: one slab, but it
-  // stands 1.5 beyond the junction's radius (1), more than its own width
-  // (0.6), as a short thick limb does (a thumb, a sparse scan's arm). With
-  // fewer samples than a cross-section needs (8), it is pruned as before.
-  for (int count : {16, 8}) {
+TEST(PruneSpurs, AOneSlabBranchStandingOutByMoreThanItsRadiusIsALimb) {
+  // The spur's tip (a ring of radius 0.3) moved out along y: one slab, but
+  // at 2.5 it stands 1.5 beyond the junction's radius (1), and at 1.45 it
+  // stands 0.45 beyond, more than its own radius though less than its width,
+  // as a short thick limb does (a thumb, a sparse scan's arm, a twig). At
+  // 1.2 it stands out by less than its radius, and with fewer samples than
+  // a cross-section needs (8) it is a noise bump's tip: both are pruned.
+  struct Tip {
+    double y;
+    int count;
+    bool kept;
+  };
+  for (const Tip& t : {Tip{2.5, 16, true}, Tip{1.45, 16, true}, Tip{1.2, 16, false}, Tip{2.5, 8, false}}) {
+    SCOPED_TRACE("tip at " + std::to_string(t.y) + ", " + std::to_string(t.count) + " samples");
     SpurCase c;
     c.r.Remove(c.spur, ReebGraph::kNone);
     for (std::uint32_t v : c.branch) c.r.Remove(v, ReebGraph::kNone);
     std::vector<Vec3> pos = c.points.position;
     std::vector<std::uint32_t> m;
-    for (const Vec3& p : testing_util::RingSamples({5, 2.5, 0}, 0.3, count, 1)) {
+    for (const Vec3& p : testing_util::RingSamples({5, t.y, 0}, 0.3, t.count, 1)) {
       m.push_back(static_cast<std::uint32_t>(pos.size()));
       pos.push_back(p);
     }
@@ -201,8 +211,8 @@ TEST(PruneSpurs, AOneSlabBranchStandingOutByMoreThanItsWidthIsALimb) {
     const std::uint32_t tip = c.r.AddNode(m, 6);
     c.r.AddEdge(c.path[5], tip);
     ASSERT_TRUE(PruneSpurs(c.points, SpurOptions{}, &c.r, nullptr).ok());
-    EXPECT_EQ(c.r.alive(tip), count == 16) << count << " samples";
-    EXPECT_EQ(c.r.neighbors(c.path[5]).size(), count == 16 ? 3u : 2u) << count << " samples";
+    EXPECT_EQ(c.r.alive(tip), t.kept);
+    EXPECT_EQ(c.r.neighbors(c.path[5]).size(), t.kept ? 3u : 2u);
   }
 }
 

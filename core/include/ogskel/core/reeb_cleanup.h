@@ -102,7 +102,7 @@ absl::Status BridgeGaps(const WorkingPoints& points, const NeighborGraph& graph,
 // A bump of noise or a few stray points near the surface gives a short branch.
 // PruneSpurs removes branches from a junction to a tip that span fewer than
 // min_slabs slabs (unless the tip is a cross-section of at least 16 samples
-// standing out of the junction's radius by more than its own width: a short
+// standing out of the junction's radius by more than its own radius: a short
 // limb), or whose tip lies within min_reach times the junction's radius of
 // the junction's centre (inside the parent's body: a bump, not a limb),
 // repeatedly. Their points are labelled with the junction.
