@@ -78,7 +78,9 @@ TEST(PointGrid, NearestAgreesWithBruteForceWithAndWithoutTheBlock) {
       }
     }
     EXPECT_EQ(queried, 3 * ((points.size() + 2) / 3));  // every point is in one cell
-    if (cell >= 0.3) EXPECT_GT(certain, 9 * queried / 10);
+    if (cell >= 0.3) {
+      EXPECT_GT(certain, 9 * queried / 10);
+    }
   }
 }
 
