@@ -71,30 +71,17 @@ double KdTree::BoxDistance2(const Node& node, const Point& q) {
   return d;
 }
 
-void KdTree::Nearest(const Point& q, std::size_t k, std::vector<Neighbor>* out) const {
-  out->clear();
-  if (nodes_.empty() || k == 0) return;
-  // The best k so far, sorted (k is small: insertion beats a heap).
-  std::vector<Neighbor>& best = *out;
-  best.reserve(k + 1);
-  double worst = std::numeric_limits<double>::infinity();
+template <typename Leaf>
+bool KdTree::Walk(const Point& q, const double& bound2, Leaf&& leaf) const {
+  if (nodes_.empty()) return false;
   std::uint32_t stack[64];
   int top = 0;
   stack[top++] = 0;
   while (top > 0) {
     const Node& node = nodes_[stack[--top]];
-    if (BoxDistance2(node, q) > worst) continue;
+    if (BoxDistance2(node, q) > bound2) continue;
     if (node.left == 0) {
-      for (std::uint32_t t = node.begin; t < node.end; ++t) {
-        const double d2 = Distance2(ordered_[t], q);
-        if (d2 > worst) continue;
-        const Neighbor cand{d2, order_[t]};
-        if (best.size() == k && !(cand < best.back())) continue;
-        auto it = std::upper_bound(best.begin(), best.end(), cand);
-        best.insert(it, cand);
-        if (best.size() > k) best.pop_back();
-        if (best.size() == k) worst = best.back().first;
-      }
+      if (leaf(node)) return true;
       continue;
     }
     // Visit the near child first (pushed last).
@@ -102,57 +89,58 @@ void KdTree::Nearest(const Point& q, std::size_t k, std::vector<Neighbor>* out) 
     stack[top++] = left_first ? node.right : node.left;
     stack[top++] = left_first ? node.left : node.right;
   }
+  return false;
+}
+
+void KdTree::Nearest(const Point& q, std::size_t k, std::vector<Neighbor>* out) const {
+  out->clear();
+  if (nodes_.empty() || k == 0) return;
+  // The best k so far, sorted (k is small: insertion beats a heap).
+  std::vector<Neighbor>& best = *out;
+  best.reserve(k + 1);
+  double worst = std::numeric_limits<double>::infinity();
+  Walk(q, worst, [&](const Node& node) {
+    for (std::uint32_t t = node.begin; t < node.end; ++t) {
+      const double d2 = Distance2(ordered_[t], q);
+      if (d2 > worst) continue;
+      const Neighbor cand{d2, order_[t]};
+      if (best.size() == k && !(cand < best.back())) continue;
+      auto it = std::upper_bound(best.begin(), best.end(), cand);
+      best.insert(it, cand);
+      if (best.size() > k) best.pop_back();
+      if (best.size() == k) worst = best.back().first;
+    }
+    return false;
+  });
 }
 
 KdTree::Neighbor KdTree::NearestOne(const Point& q, std::uint32_t exclude) const {
   Neighbor best{std::numeric_limits<double>::infinity(), kNone};
-  if (nodes_.empty()) return best;
-  std::uint32_t stack[64];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& node = nodes_[stack[--top]];
-    if (BoxDistance2(node, q) > best.first) continue;
-    if (node.left == 0) {
-      for (std::uint32_t t = node.begin; t < node.end; ++t) {
-        const std::uint32_t i = order_[t];
-        if (i == exclude) continue;
-        const Neighbor cand{Distance2(ordered_[t], q), i};
-        if (cand < best) best = cand;
-      }
-      continue;
+  Walk(q, best.first, [&](const Node& node) {
+    for (std::uint32_t t = node.begin; t < node.end; ++t) {
+      const std::uint32_t i = order_[t];
+      if (i == exclude) continue;
+      const Neighbor cand{Distance2(ordered_[t], q), i};
+      if (cand < best) best = cand;
     }
-    const bool left_first = q[node.axis] < node.split;
-    stack[top++] = left_first ? node.right : node.left;
-    stack[top++] = left_first ? node.left : node.right;
-  }
+    return false;
+  });
   return best;
 }
 
 bool KdTree::AnyWithin(const Point& q, double r) const {
-  if (nodes_.empty() || !(r >= 0)) return false;
+  if (!(r >= 0)) return false;
   // r^2 rounded may fall below a squared distance whose root is still <= r:
   // boxes and points are screened against a slightly larger bound, and a
   // point counts when its distance, as callers take it (the root), is <= r.
   const double r2 = r * r * (1 + 8 * std::numeric_limits<double>::epsilon());
-  std::uint32_t stack[64];
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& node = nodes_[stack[--top]];
-    if (BoxDistance2(node, q) > r2) continue;
-    if (node.left == 0) {
-      for (std::uint32_t t = node.begin; t < node.end; ++t) {
-        const double d2 = Distance2(ordered_[t], q);
-        if (d2 <= r2 && std::sqrt(d2) <= r) return true;
-      }
-      continue;
+  return Walk(q, r2, [&](const Node& node) {
+    for (std::uint32_t t = node.begin; t < node.end; ++t) {
+      const double d2 = Distance2(ordered_[t], q);
+      if (d2 <= r2 && std::sqrt(d2) <= r) return true;
     }
-    const bool left_first = q[node.axis] < node.split;
-    stack[top++] = left_first ? node.right : node.left;
-    stack[top++] = left_first ? node.left : node.right;
-  }
-  return false;
+    return false;
+  });
 }
 
 }  // namespace ogskel

@@ -42,6 +42,12 @@ class KdTree {
   };
   std::uint32_t Build(std::uint32_t begin, std::uint32_t end);
   static double BoxDistance2(const Node& node, const Point& q);
+  // The depth-first walk every query shares: the leaves whose box lies
+  // within sqrt(bound2) of q, the near child first. leaf(node) may lower
+  // bound2 (a variable of the caller's) and returns true to stop the walk;
+  // Walk returns whether it was stopped.
+  template <typename Leaf>
+  bool Walk(const Point& q, const double& bound2, Leaf&& leaf) const;
 
   const std::vector<Point>& points_;
   std::vector<std::uint32_t> order_;

@@ -10,6 +10,9 @@ namespace {
 
 constexpr std::uint64_t kEmpty = std::numeric_limits<std::uint64_t>::max();
 
+// Bits per axis of a cell's key (Key).
+constexpr int kKeyBits = 21;
+
 // The 26 cells around a cell, those sharing a face first, then an edge, then
 // only a corner.
 constexpr auto kShellOne = [] {
@@ -38,10 +41,10 @@ std::uint64_t Hash(std::uint64_t k) {  // splitmix64 finaliser
 }  // namespace
 
 std::uint64_t PointGrid::Key(std::int64_t x, std::int64_t y, std::int64_t z) const {
-  // 21 bits per axis: the grid spans at most 2^21 cells a side (the caller's
+  // kKeyBits per axis: the grid spans at most 2^21 cells a side (the caller's
   // cell size is a spacing, and clouds have under 2^32 points).
-  const std::uint64_t m = (1u << 21) - 1;
-  return (std::uint64_t(x) & m) | ((std::uint64_t(y) & m) << 21) | ((std::uint64_t(z) & m) << 42);
+  const std::uint64_t m = (std::uint64_t{1} << kKeyBits) - 1;
+  return (std::uint64_t(x) & m) | ((std::uint64_t(y) & m) << kKeyBits) | ((std::uint64_t(z) & m) << (2 * kKeyBits));
 }
 
 PointGrid::PointGrid(const std::vector<Point>& points, double cell)
@@ -92,11 +95,13 @@ PointGrid::PointGrid(const std::vector<Point>& points, double cell)
 }
 
 PointGrid::Block PointGrid::Around(std::size_t c) const {
-  const std::uint64_t m = (1u << 21) - 1;
+  // Key()'s fields back: the grid's coordinates are non-negative and below
+  // 2^kKeyBits, so they come back whole.
+  const std::uint64_t m = (std::uint64_t{1} << kKeyBits) - 1;
   Block b;
   b.x = std::int64_t(cell_key_[c] & m);
-  b.y = std::int64_t((cell_key_[c] >> 21) & m);
-  b.z = std::int64_t((cell_key_[c] >> 42) & m);
+  b.y = std::int64_t((cell_key_[c] >> kKeyBits) & m);
+  b.z = std::int64_t((cell_key_[c] >> (2 * kKeyBits)) & m);
   int t = 0;
   for (std::int64_t z = b.z - 1; z <= b.z + 1; ++z) {
     for (std::int64_t y = b.y - 1; y <= b.y + 1; ++y) {
@@ -159,8 +164,8 @@ bool PointGrid::Nearest(const Point& q, std::size_t k, int max_shells, std::vect
   // k-th distance shrinks early and more of the far cells are skipped.
   scan(cx, cy, cz);
   for (const auto& d : kShellOne) visit(cx + d[0], cy + d[1], cz + d[2]);
-  for (std::int64_t r = 0; r <= std::min<std::int64_t>(1, max_shells); ++r) {
-    const double reach = double(r) * cell_;
+  if (max_shells >= 0) {  // certain within shell 1 (or 0), or out of points
+    const double reach = double(std::min(1, max_shells)) * cell_;
     if (best.size() == k && best.back().first <= reach * reach) return true;
     if (best.size() == order_.size()) return true;
   }

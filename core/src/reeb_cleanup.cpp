@@ -201,23 +201,22 @@ bool SplitOneKiss(const WorkingPoints& points, const NeighborGraph& graph, const
     };
     ChainHalves halves = split(ca, cc, cb, cd);
     double worst_half = coherence(halves);
-    ChainHalves crossed = split(ca, cd, cb, cc);
-    if (const double w = coherence(crossed); w > worst_half) {
-      std::swap(c, d);
-      std::swap(cc, cd);
-      halves = std::move(crossed);
-      worst_half = w;
-    }
-    bool first_leads_to_c = true;
-    ChainHalves grown = GrowTubes(points, graph, r, chain, a, b, c, d, &first_leads_to_c);
-    if (const double w = coherence(grown); w > worst_half) {
-      if (!first_leads_to_c) {
+    // A candidate replaces the best so far when it is more coherent; with
+    // `swapped`, its first half leads to d, not c.
+    auto consider = [&](ChainHalves candidate, bool swapped) {
+      const double w = coherence(candidate);
+      if (!(w > worst_half)) return;
+      if (swapped) {
         std::swap(c, d);
         std::swap(cc, cd);
       }
-      halves = std::move(grown);
+      halves = std::move(candidate);
       worst_half = w;
-    }
+    };
+    consider(split(ca, cd, cb, cc), true);
+    bool first_leads_to_c = true;
+    ChainHalves grown = GrowTubes(points, graph, r, chain, a, b, c, d, &first_leads_to_c);
+    consider(std::move(grown), !first_leads_to_c);
     if (worst_half < std::max(o.half_ratio, 1.1 * pinch)) continue;
     // Touching tubes pass by each other: their axes stay about the sum of
     // their radii apart. Tubes whose axes cross (a window frame's crossing)
