@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <tuple>
 
 #include "absl/status/status.h"
 #include "inward_normals.h"
@@ -76,9 +77,10 @@ absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
   // Queries go cell by cell, so that a cell's points share the lookup of the
   // cells around it (the results do not depend on the order).
   std::vector<double> all_spacing(n, 0);
+  PointGrid::Block around;
   for (std::size_t c = 0; c < grid.CellCount(); ++c) {
     if ((c % 1024) == 0 && control && control->cancelled()) return Cancelled();
-    const PointGrid::Block around = grid.Around(c);
+    grid.Around(c, &around);
     for (auto [it, end] = grid.Points(c); it != end; ++it) {
       const std::uint32_t i = *it;
       nearest(i, k + 1, &around);
@@ -126,13 +128,20 @@ absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
   }
 
   // Edges: d <= radius * max(s_i, s_j). A search of radius radius * s_i from
-  // each kept sample finds every pair (from the side with the larger spacing).
+  // each kept sample finds every pair (from the side with the larger
+  // spacing); a pair found from both sides is kept from the lower id's. The
+  // squared distance is the same bits from either side, so "j finds i too"
+  // is the test j's own search makes.
+  struct Pair {
+    std::uint32_t i, j;
+    float length;
+  };
+  std::vector<Pair> pairs;
   std::vector<std::uint32_t> degree(n, 0);
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> half;  // (row, neighbour)
   std::vector<PointGrid::Neighbor> near;
   for (std::size_t c = 0; c < grid.CellCount(); ++c) {
     if ((c % 1024) == 0 && control && control->cancelled()) return Cancelled();
-    const PointGrid::Block around = grid.Around(c);
+    grid.Around(c, &around);
     for (auto [it, end] = grid.Points(c); it != end; ++it) {
       const std::uint32_t i = *it;
       if (g.stray[i]) continue;
@@ -140,36 +149,28 @@ absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
       grid.WithinRadius(points.position[i], options.edge_radius * g.spacing[i], &near, &around);
       for (const auto& [d2, j] : near) {
         if (j == i || g.stray[j]) continue;
-        half.push_back({i, j});
-        half.push_back({j, i});
+        const double rj = options.edge_radius * g.spacing[j];
+        if (j < i && d2 <= rj * rj) continue;  // j's search keeps it
+        pairs.push_back({i, j, static_cast<float>(std::sqrt(d2))});
         ++degree[i];
         ++degree[j];
       }
     }
   }
-  std::vector<std::uint32_t> start(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) start[i + 1] = start[i] + degree[i];
-  std::vector<std::uint32_t> rows(start[n]);
-  std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
-  for (const auto& [i, j] : half) rows[fill[i]++] = j;
   g.offset.assign(n + 1, 0);
-  for (std::size_t i = 0; i < n; ++i) {
-    auto b = rows.begin() + start[i], e = rows.begin() + start[i + 1];
-    std::sort(b, e);
-    g.offset[i + 1] = static_cast<std::uint32_t>(std::unique(b, e) - b);
+  for (std::size_t i = 0; i < n; ++i) g.offset[i + 1] = g.offset[i] + degree[i];
+  std::vector<std::pair<std::uint32_t, float>> rows(g.offset[n]);  // (neighbour, length)
+  std::vector<std::uint32_t> fill(g.offset.begin(), g.offset.end() - 1);
+  for (const Pair& e : pairs) {
+    rows[fill[e.i]++] = {e.j, e.length};
+    rows[fill[e.j]++] = {e.i, e.length};
   }
-  for (std::size_t i = 0; i < n; ++i) g.offset[i + 1] += g.offset[i];
   g.neighbor.resize(g.offset[n]);
   g.length.resize(g.offset[n]);
-  for (std::uint32_t i = 0; i < n; ++i) {
-    const auto& p = points.position[i];
-    for (std::uint32_t t = 0; t < g.offset[i + 1] - g.offset[i]; ++t) {
-      const std::uint32_t j = rows[start[i] + t];
-      const auto& q = points.position[j];
-      g.neighbor[g.offset[i] + t] = j;
-      g.length[g.offset[i] + t] = static_cast<float>(
-          std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2])));
-    }
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto b = rows.begin() + g.offset[i], e = rows.begin() + g.offset[i + 1];
+    std::sort(b, e, [](const auto& x, const auto& y) { return x.first < y.first; });
+    for (std::uint32_t t = g.offset[i]; t < g.offset[i + 1]; ++t) std::tie(g.neighbor[t], g.length[t]) = rows[t];
   }
   if (control && control->cancelled()) return Cancelled();
   g.normal = TangentNormals(points, g);

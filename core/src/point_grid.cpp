@@ -94,11 +94,11 @@ PointGrid::PointGrid(const std::vector<Point>& points, double cell)
   cell_begin_.push_back(static_cast<std::uint32_t>(n));
 }
 
-PointGrid::Block PointGrid::Around(std::size_t c) const {
+void PointGrid::Around(std::size_t c, Block* block) const {
   // Key()'s fields back: the grid's coordinates are non-negative and below
   // 2^kKeyBits, so they come back whole.
   const std::uint64_t m = (std::uint64_t{1} << kKeyBits) - 1;
-  Block b;
+  Block& b = *block;
   b.x = std::int64_t(cell_key_[c] & m);
   b.y = std::int64_t((cell_key_[c] >> kKeyBits) & m);
   b.z = std::int64_t((cell_key_[c] >> (2 * kKeyBits)) & m);
@@ -110,7 +110,21 @@ PointGrid::Block PointGrid::Around(std::size_t c) const {
       }
     }
   }
-  return b;
+  b.px.clear();
+  b.py.clear();
+  b.pz.clear();
+  b.id.clear();
+  // The centre cell first, then shell one from the faces to the corners: a
+  // k-nearest scan meets the nearest points early and inserts fewer.
+  for (int s = -1; s < 26; ++s) {
+    const int cell = s < 0 ? 13 : ((kShellOne[s][2] + 1) * 3 + kShellOne[s][1] + 1) * 3 + kShellOne[s][0] + 1;
+    for (std::uint32_t u = b.begin[cell]; u < b.end[cell]; ++u) {
+      b.px.push_back(ordered_[u][0]);
+      b.py.push_back(ordered_[u][1]);
+      b.pz.push_back(ordered_[u][2]);
+      b.id.push_back(order_[u]);
+    }
+  }
 }
 
 std::pair<std::uint32_t, std::uint32_t> PointGrid::Cell(std::int64_t x, std::int64_t y, std::int64_t z) const {
@@ -129,18 +143,27 @@ bool PointGrid::Nearest(const Point& q, std::size_t k, int max_shells, std::vect
   if (order_.empty() || k == 0) return true;
   const std::int64_t cx = CellOf(q[0], 0), cy = CellOf(q[1], 1), cz = CellOf(q[2], 2);
   double worst = std::numeric_limits<double>::infinity();
+  // best stays sorted by (distance, id): a candidate enters at the end and
+  // moves down to its place.
+  auto offer = [&](double d2, std::uint32_t id) {
+    if (d2 > worst) return;
+    const Neighbor cand{d2, id};
+    if (best.size() < k) {
+      best.push_back(cand);
+    } else if (cand < best.back()) {
+      best.back() = cand;
+    } else {
+      return;
+    }
+    for (std::size_t j = best.size() - 1; j > 0 && cand < best[j - 1]; --j) std::swap(best[j], best[j - 1]);
+    if (best.size() == k) worst = best.back().first;
+  };
   auto scan = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
     const auto [lo, hi] = CellNear(x, y, z, around);
     for (std::uint32_t t = lo; t < hi; ++t) {
       const Point& p = ordered_[t];
       const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-      const double d2 = dx * dx + dy * dy + dz * dz;
-      if (d2 > worst) continue;
-      const Neighbor cand{d2, order_[t]};
-      if (best.size() == k && !(cand < best.back())) continue;
-      best.insert(std::upper_bound(best.begin(), best.end(), cand), cand);
-      if (best.size() > k) best.pop_back();
-      if (best.size() == k) worst = best.back().first;
+      offer(dx * dx + dy * dy + dz * dz, order_[t]);
     }
   };
   // A cell none of whose points can enter the k best is skipped: q's
@@ -161,9 +184,19 @@ bool PointGrid::Nearest(const Point& q, std::size_t k, int max_shells, std::vect
   // Shells of Chebyshev radius R; after shell R every unvisited point is at
   // least R cells away from q. Shell 1 (where most queries end) goes from
   // the cells sharing a face with q's to those sharing only a corner, so the
-  // k-th distance shrinks early and more of the far cells are skipped.
-  scan(cx, cy, cz);
-  for (const auto& d : kShellOne) visit(cx + d[0], cy + d[1], cz + d[2]);
+  // k-th distance shrinks early and more of the far cells are skipped; from
+  // the centre of a block, shells 0 and 1 are its gathered points.
+  if (InCentre(q, around)) {
+    const std::size_t m = around->id.size();
+    const double *px = around->px.data(), *py = around->py.data(), *pz = around->pz.data();
+    for (std::size_t t = 0; t < m; ++t) {
+      const double dx = px[t] - q[0], dy = py[t] - q[1], dz = pz[t] - q[2];
+      offer(dx * dx + dy * dy + dz * dz, around->id[t]);
+    }
+  } else {
+    scan(cx, cy, cz);
+    for (const auto& d : kShellOne) visit(cx + d[0], cy + d[1], cz + d[2]);
+  }
   if (max_shells >= 0) {  // certain within shell 1 (or 0), or out of points
     const double reach = double(std::min(1, max_shells)) * cell_;
     if (best.size() == k && best.back().first <= reach * reach) return true;
@@ -197,6 +230,19 @@ void PointGrid::WithinRadius(const Point& q, double r, std::vector<Neighbor>* ou
   const double r2 = r * r;
   const std::int64_t lo[3] = {CellOf(q[0] - r, 0), CellOf(q[1] - r, 1), CellOf(q[2] - r, 2)};
   const std::int64_t hi[3] = {CellOf(q[0] + r, 0), CellOf(q[1] + r, 1), CellOf(q[2] + r, 2)};
+  if (InCentre(q, around) && lo[0] >= around->x - 1 && lo[1] >= around->y - 1 && lo[2] >= around->z - 1 &&
+      hi[0] <= around->x + 1 && hi[1] <= around->y + 1 && hi[2] <= around->z + 1) {
+    // Within the block: its gathered points (the cells beyond r hold none
+    // within r).
+    const std::size_t m = around->id.size();
+    const double *px = around->px.data(), *py = around->py.data(), *pz = around->pz.data();
+    for (std::size_t t = 0; t < m; ++t) {
+      const double dx = px[t] - q[0], dy = py[t] - q[1], dz = pz[t] - q[2];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (d2 <= r2) out->push_back({d2, around->id[t]});
+    }
+    return;
+  }
   for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {
     for (std::int64_t y = lo[1]; y <= hi[1]; ++y) {
       for (std::int64_t z = lo[2]; z <= hi[2]; ++z) {

@@ -23,13 +23,16 @@ class PointGrid {
   // order. O(n).
   PointGrid(const std::vector<Point>& points, double cell);
 
-  // The ranges of the 27 cells around one cell (itself and its neighbours
-  // sharing a face, edge or corner), looked up once for all queries from
-  // the points of that cell: about five points a cell share the 27 hashed
-  // lookups (Around).
+  // The 27 cells around one cell (itself and its neighbours sharing a face,
+  // edge or corner), looked up once for all queries from the points of that
+  // cell: about five points a cell share the 27 hashed lookups. Their points
+  // are also gathered into one list, so that a query from the centre cell
+  // scans one array instead of 27 ranges (most queries need no other cell).
   struct Block {
     std::int64_t x = 0, y = 0, z = 0;  // the centre cell
     std::uint32_t begin[27] = {}, end[27] = {};
+    std::vector<double> px, py, pz;  // the gathered points' coordinates
+    std::vector<std::uint32_t> id;   // and ids
   };
 
   // The number of occupied cells; cell c's points are Points(c) (ids).
@@ -37,7 +40,8 @@ class PointGrid {
   std::pair<const std::uint32_t*, const std::uint32_t*> Points(std::size_t c) const {
     return {order_.data() + cell_begin_[c], order_.data() + cell_begin_[c + 1]};
   }
-  Block Around(std::size_t c) const;
+  // Fills `block` with cell c's block (its buffers are reused).
+  void Around(std::size_t c, Block* block) const;
 
   // The k nearest points to q, nearest first, ties by index, when they lie
   // within max_shells cells of q's cell; false (and `out` unspecified) when
@@ -65,6 +69,12 @@ class PointGrid {
       }
     }
     return Cell(x, y, z);
+  }
+
+  // Whether q lies in the centre cell of `around` (then its gathered
+  // points are every point within one cell of q).
+  bool InCentre(const Point& q, const Block* around) const {
+    return around && CellOf(q[0], 0) == around->x && CellOf(q[1], 1) == around->y && CellOf(q[2], 2) == around->z;
   }
 
   std::uint64_t Key(std::int64_t x, std::int64_t y, std::int64_t z) const;

@@ -60,8 +60,9 @@ TEST(PointGrid, NearestAgreesWithBruteForceWithAndWithoutTheBlock) {
     const PointGrid grid(points, cell);
     std::size_t certain = 0, queried = 0;
     std::vector<Neighbor> with, without;
+    PointGrid::Block around;
     for (std::size_t c = 0; c < grid.CellCount(); ++c) {
-      const PointGrid::Block around = grid.Around(c);
+      grid.Around(c, &around);
       for (auto [it, end] = grid.Points(c); it != end; ++it) {
         if (*it % 3 != 0) continue;  // a third of the points keeps brute force quick
         const Point& q = points[*it];
@@ -92,8 +93,9 @@ TEST(PointGrid, WithinRadiusAgreesWithBruteForceWithAndWithoutTheBlock) {
   const PointGrid grid(points, cell);
   std::vector<Neighbor> with, without;
   std::size_t found = 0;
+  PointGrid::Block around;
   for (std::size_t c = 0; c < grid.CellCount(); c += 3) {
-    const PointGrid::Block around = grid.Around(c);
+    grid.Around(c, &around);
     const std::uint32_t i = *grid.Points(c).first;
     const Point& q = points[i];
     for (double r : {0.3 * cell, cell, 2.5 * cell}) {
