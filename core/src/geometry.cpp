@@ -1,6 +1,8 @@
 #include "geometry.h"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 #include <utility>
 
 namespace ogskel::geometry {
@@ -43,6 +45,50 @@ Eigen3 SymmetricEigen(const std::array<double, 6>& u, double tolerance) {
     const int k = order[i];
     out.values[i] = a[k][k];
     out.vectors[i] = {v[0][k], v[1][k], v[2][k]};
+  }
+  return out;
+}
+
+LeastEigen LeastEigenpair(const std::array<double, 6>& u) {
+  LeastEigen out{{0, 0, 0}, {0, 0, 1}};
+  double scale = 0;  // the matrix is scaled to entries of at most 1 (no overflow in the cubic)
+  for (double x : u) scale = std::max(scale, std::abs(x));
+  if (!(scale > 0) || !std::isfinite(scale)) return out;
+  const double a00 = u[0] / scale, a01 = u[1] / scale, a02 = u[2] / scale;
+  const double a11 = u[3] / scale, a12 = u[4] / scale, a22 = u[5] / scale;
+  const double q = (a00 + a11 + a22) / 3;
+  const double b00 = a00 - q, b11 = a11 - q, b22 = a22 - q;
+  const double p2 = (b00 * b00 + b11 * b11 + b22 * b22 + 2 * (a01 * a01 + a02 * a02 + a12 * a12)) / 6;
+  if (!(p2 > 1e-30)) {  // a multiple of the identity: every vector
+    out.values = {q * scale, q * scale, q * scale};
+    return out;
+  }
+  const double p = std::sqrt(p2);
+  // det((A - qI) / p) / 2 = cos(3 phi).
+  const double det = b00 * (b11 * b22 - a12 * a12) - a01 * (a01 * b22 - a12 * a02) + a02 * (a01 * a12 - b11 * a02);
+  const double phi = std::acos(std::clamp(det / (2 * p * p2), -1.0, 1.0)) / 3;
+  const double largest = q + 2 * p * std::cos(phi);
+  const double least = q + 2 * p * std::cos(phi + 2 * std::numbers::pi / 3);
+  out.values = {least * scale, (3 * q - least - largest) * scale, largest * scale};
+  const Vec3 r0{a00 - least, a01, a02}, r1{a01, a11 - least, a12}, r2{a02, a12, a22 - least};
+  const Vec3 c[3] = {Cross(r0, r1), Cross(r0, r2), Cross(r1, r2)};
+  int best = 0;
+  for (int t = 1; t < 3; ++t) {
+    if (Dot(c[t], c[t]) > Dot(c[best], c[best])) best = t;
+  }
+  const Vec3 rows[3] = {r0, r1, r2};
+  int widest = 0;
+  for (int t = 1; t < 3; ++t) {
+    if (Dot(rows[t], rows[t]) > Dot(rows[widest], rows[widest])) widest = t;
+  }
+  const double row2 = Dot(rows[widest], rows[widest]);
+  if (Dot(c[best], c[best]) > 1e-24 * row2 * row2) {
+    out.vector = Scale(c[best], 1 / Norm(c[best]));
+  } else {
+    // Rank one: the two least coincide; any unit vector orthogonal to the row.
+    Vec3 e1, e2;
+    OrthonormalBasis(Scale(rows[widest], 1 / std::sqrt(row2)), &e1, &e2);
+    out.vector = e1;
   }
   return out;
 }

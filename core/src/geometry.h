@@ -52,4 +52,20 @@ struct Eigen3 {
 };
 Eigen3 SymmetricEigen(const std::array<double, 6>& upper, double tolerance = 1e-30);
 
+// The eigenvalues of a symmetric 3x3 matrix (upper triangle as above),
+// ascending, in closed form (the trigonometric solution of the
+// characteristic cubic, Smith 1961), and a unit eigenvector of the least:
+// the largest cross product of two rows of A - values[0] I (Eberly 2014,
+// "A robust eigensolver for 3 x 3 symmetric matrices"). A few times faster
+// than SymmetricEigen, for the many tangent planes of a cloud. Values are
+// exact to rounding, except that two coinciding ones come to about 1e-8 of
+// the largest (the cubic's angle is then near 0 or pi). The vector is well
+// defined only when the least eigenvalue is apart from the middle one; when
+// they coincide it is some unit vector orthogonal to the largest's.
+struct LeastEigen {
+  Vec3 values;
+  Vec3 vector;
+};
+LeastEigen LeastEigenpair(const std::array<double, 6>& upper);
+
 }  // namespace ogskel::geometry

@@ -63,12 +63,11 @@ std::vector<Vec3> PlaneNormals(const WorkingPoints& points, const NeighborGraph&
   std::vector<Vec3> normal(n, Vec3{0, 0, 0});
   for (std::uint32_t s = 0; s < n; ++s) {
     if (!wanted[s] || ring[s].count < 3) continue;
-    // A normal to about 1e-4 rad is plenty for an inside test.
-    const geometry::Eigen3 one = geometry::SymmetricEigen(Covariance(ring[s]), 1e-8);
+    const geometry::LeastEigen one = geometry::LeastEigenpair(Covariance(ring[s]));
     // A 1-ring this flat already gives the normal to within a few degrees
     // (most samples of a clean scan): the 2-ring is not needed.
     if (one.values[0] < kFlat * one.values[1]) {
-      normal[s] = one.vectors[0];
+      normal[s] = one.vector;
       continue;
     }
     RingMoments two = ring[s];
@@ -84,9 +83,9 @@ std::vector<Vec3> PlaneNormals(const WorkingPoints& points, const NeighborGraph&
         two.outer[k] += m.outer[k] + d[i] * m.sum[j] + m.sum[i] * d[j] + m.count * d[i] * d[j];
       }
     }
-    const geometry::Eigen3 both = geometry::SymmetricEigen(Covariance(two), 1e-8);
+    const geometry::LeastEigen both = geometry::LeastEigenpair(Covariance(two));
     const bool wider = both.values[0] * one.values[1] < one.values[0] * both.values[1];
-    normal[s] = wider ? both.vectors[0] : one.vectors[0];
+    normal[s] = wider ? both.vector : one.vector;
   }
   return normal;
 }

@@ -7,6 +7,7 @@ set(OGSKEL_CORE_TEST_SOURCES
   octree_graph_test.cpp
   reduction_test.cpp
   working_points_test.cpp
+  geometry_test.cpp
   point_grid_test.cpp
   kd_tree_test.cpp
   neighbor_graph_test.cpp
@@ -23,6 +24,6 @@ endif()
 ogskel_test(core_tests
   SOURCES ${OGSKEL_CORE_TEST_SOURCES}
   LIBS ogskel_core ogskel_synthetic)
-# winding_test.cpp, point_grid_test.cpp and kd_tree_test.cpp test private
-# helpers of the core (core/src/winding.h, point_grid.h, kd_tree.h).
+# winding_test.cpp, geometry_test.cpp, point_grid_test.cpp and kd_tree_test.cpp test private
+# helpers of the core (core/src/winding.h, geometry.h, point_grid.h, kd_tree.h).
 target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
