@@ -5,8 +5,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <queue>
 
+#include "indexed_heap.h"
 #include "sample_geometry.h"
 #include "union_find.h"
 
@@ -127,11 +127,11 @@ std::vector<Vec3> InwardNormals(const WorkingPoints& points, const NeighborGraph
   } else {
     normal = PlaneNormals(points, g, member);
   }
-  // Prim's algorithm from the lowest-numbered sample of each tree. A step is
-  // one 64-bit key, the cost's float bits (non-negative floats order as their
-  // bits do) above the sample id, so ties go to the lower id and the result
-  // depends on the samples only; parent[] remembers the cheapest way in.
-  std::priority_queue<std::uint64_t, std::vector<std::uint64_t>, std::greater<std::uint64_t>> frontier;
+  // Prim's algorithm from the lowest-numbered sample of each tree. A step's
+  // key is its cost (non-negative floats order as their bits do); ties go to
+  // the lower id, so the result depends on the samples only; parent[]
+  // remembers the cheapest way in.
+  IndexedMinHeap<std::uint32_t> frontier(n);
   std::vector<char> done(n, 0);
   std::vector<float> best(n, std::numeric_limits<float>::infinity());
   std::vector<std::uint32_t> parent(n, 0);
@@ -149,7 +149,7 @@ std::vector<Vec3> InwardNormals(const WorkingPoints& points, const NeighborGraph
       if (!(cost < best[b])) continue;
       best[b] = cost;
       parent[b] = a;
-      frontier.push((std::uint64_t{std::bit_cast<std::uint32_t>(cost)} << 32) | b);
+      frontier.Push(b, std::bit_cast<std::uint32_t>(cost));
     }
   };
   for (std::uint32_t root = 0; root < n; ++root) {
@@ -158,9 +158,7 @@ std::vector<Vec3> InwardNormals(const WorkingPoints& points, const NeighborGraph
     parent[root] = root;
     reach(root);
     while (!frontier.empty()) {
-      const auto to = static_cast<std::uint32_t>(frontier.top() & 0xffffffffu);
-      frontier.pop();
-      if (done[to]) continue;
+      const std::uint32_t to = frontier.Pop().second;
       done[to] = 1;
       if (geometry::Dot(normal[to], normal[parent[to]]) < 0) normal[to] = geometry::Scale(normal[to], -1);
       reach(to);

@@ -7,6 +7,7 @@
 #include <tuple>
 
 #include "absl/status/status.h"
+#include "indexed_heap.h"
 #include "union_find.h"
 
 namespace ogskel {
@@ -34,22 +35,19 @@ void EraseSorted(std::vector<std::uint32_t>& v, std::uint32_t x) {
 // for unreached samples. Returns false when cancelled.
 bool Dijkstra(const NeighborGraph& g, std::uint32_t source, std::vector<double>& dist,
               RunControl* control) {
-  using Item = std::pair<double, std::uint32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> heap;
+  IndexedMinHeap<double> heap(g.size());
   dist[source] = 0;
-  heap.push({0, source});
+  heap.Push(source, 0);
   std::size_t pops = 0;
   while (!heap.empty()) {
     if ((++pops % 8192) == 0 && control && control->cancelled()) return false;
-    const auto [d, v] = heap.top();
-    heap.pop();
-    if (d > dist[v]) continue;
+    const auto [d, v] = heap.Pop();
     for (std::uint32_t e = g.offset[v]; e < g.offset[v + 1]; ++e) {
       const std::uint32_t u = g.neighbor[e];
       const double nd = d + g.length[e];
       if (nd < dist[u]) {
         dist[u] = nd;
-        heap.push({nd, u});
+        heap.Push(u, nd);
       }
     }
   }

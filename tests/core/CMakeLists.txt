@@ -10,6 +10,7 @@ set(OGSKEL_CORE_TEST_SOURCES
   geometry_test.cpp
   point_grid_test.cpp
   kd_tree_test.cpp
+  indexed_heap_test.cpp
   neighbor_graph_test.cpp
   reeb_graph_test.cpp
   reeb_cleanup_test.cpp
@@ -24,6 +25,7 @@ endif()
 ogskel_test(core_tests
   SOURCES ${OGSKEL_CORE_TEST_SOURCES}
   LIBS ogskel_core ogskel_synthetic)
-# winding_test.cpp, geometry_test.cpp, point_grid_test.cpp and kd_tree_test.cpp test private
-# helpers of the core (core/src/winding.h, geometry.h, point_grid.h, kd_tree.h).
+# winding_test.cpp, geometry_test.cpp, point_grid_test.cpp, kd_tree_test.cpp
+# and indexed_heap_test.cpp test private helpers of the core (core/src/winding.h,
+# geometry.h, point_grid.h, kd_tree.h, indexed_heap.h).
 target_include_directories(core_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/src)
