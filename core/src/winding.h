@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <numbers>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -61,12 +62,38 @@ class WindingNumber {
       }
       keyed.push_back(k);
     }
-    std::sort(keyed.begin(), keyed.end(), [](const Keyed& x, const Keyed& y) {
-      for (int level = kLevels - 1; level >= 0; --level) {
-        if (x.cube[level] != y.cube[level]) return x.cube[level] < y.cube[level];
+    // Sorted by coarsest cube, then cube by cube down the levels, then by
+    // sample. A finer cube is kSide^3 of the coarser one, so below the
+    // coarsest the order is that of the offsets within the parent cube,
+    // which pack into a few bits: the sort compares a small key instead of
+    // every level's cube.
+    static_assert(kSide == 4, "offsets within a parent cube take 2 bits an axis");
+    struct Order {
+      Cube coarsest;
+      std::uint32_t offsets;  // (level kLevels-2 .. 0) x (x, y, z), 2 bits each, most significant first
+      std::uint32_t index;    // into keyed (ascending sample)
+      bool operator<(const Order& o) const {
+        return std::tie(coarsest, offsets, index) < std::tie(o.coarsest, o.offsets, o.index);
       }
-      return x.sample < y.sample;
-    });
+    };
+    std::vector<Order> order(keyed.size());
+    for (std::uint32_t t = 0; t < keyed.size(); ++t) {
+      Order& o = order[t];
+      o.coarsest = keyed[t].cube[kLevels - 1];
+      o.offsets = 0;
+      for (int level = kLevels - 2; level >= 0; --level) {
+        for (int a = 0; a < 3; ++a) {
+          o.offsets = (o.offsets << 2) | std::uint32_t(keyed[t].cube[level][a] - kSide * keyed[t].cube[level + 1][a]);
+        }
+      }
+      o.index = t;
+    }
+    std::sort(order.begin(), order.end());
+    {
+      std::vector<Keyed> sorted(keyed.size());
+      for (std::size_t t = 0; t < order.size(); ++t) sorted[t] = keyed[order[t].index];
+      keyed = std::move(sorted);
+    }
     for (const Keyed& k : keyed) {
       const double area = kAreaScale * g.spacing[k.sample] * g.spacing[k.sample];
       samples_.push_back({k.sample, area});
