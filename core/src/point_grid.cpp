@@ -92,6 +92,20 @@ PointGrid::PointGrid(const std::vector<Point>& points, double cell)
     t = u;
   }
   cell_begin_.push_back(static_cast<std::uint32_t>(n));
+  // Every cell's 27 ranges, looked up once: a caller's passes over the cells
+  // (the neighbour graph makes two) then share them.
+  around_.resize(27 * cells);
+  const std::uint64_t m = (std::uint64_t{1} << kKeyBits) - 1;
+  for (std::size_t c = 0; c < cells; ++c) {
+    const std::int64_t cx = std::int64_t(cell_key_[c] & m), cy = std::int64_t((cell_key_[c] >> kKeyBits) & m),
+                       cz = std::int64_t((cell_key_[c] >> (2 * kKeyBits)) & m);
+    std::size_t t = 27 * c;
+    for (std::int64_t z = cz - 1; z <= cz + 1; ++z) {
+      for (std::int64_t y = cy - 1; y <= cy + 1; ++y) {
+        for (std::int64_t x = cx - 1; x <= cx + 1; ++x) around_[t++] = Cell(x, y, z);
+      }
+    }
+  }
 }
 
 void PointGrid::Around(std::size_t c, Block* block) const {
@@ -102,14 +116,7 @@ void PointGrid::Around(std::size_t c, Block* block) const {
   b.x = std::int64_t(cell_key_[c] & m);
   b.y = std::int64_t((cell_key_[c] >> kKeyBits) & m);
   b.z = std::int64_t((cell_key_[c] >> (2 * kKeyBits)) & m);
-  int t = 0;
-  for (std::int64_t z = b.z - 1; z <= b.z + 1; ++z) {
-    for (std::int64_t y = b.y - 1; y <= b.y + 1; ++y) {
-      for (std::int64_t x = b.x - 1; x <= b.x + 1; ++x, ++t) {
-        std::tie(b.begin[t], b.end[t]) = Cell(x, y, z);
-      }
-    }
-  }
+  for (int t = 0; t < 27; ++t) std::tie(b.begin[t], b.end[t]) = around_[27 * c + t];
   b.px.clear();
   b.py.clear();
   b.pz.clear();

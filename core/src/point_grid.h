@@ -20,12 +20,13 @@ class PointGrid {
 
   // cell > 0: about the distance to the k-th neighbour makes most queries
   // visit 27 cells. The grid keeps its own copy of the positions, in cell
-  // order. O(n).
+  // order, and each cell's 27 neighbouring ranges (216 bytes a cell). O(n).
   PointGrid(const std::vector<Point>& points, double cell);
 
   // The 27 cells around one cell (itself and its neighbours sharing a face,
   // edge or corner), looked up once for all queries from the points of that
-  // cell: about five points a cell share the 27 hashed lookups. Their points
+  // cell: about five points a cell share the 27 hashed lookups (made once
+  // per cell when the grid is built). Their points
   // are also gathered into one list, so that a query from the centre cell
   // scans one array instead of 27 ranges (most queries need no other cell).
   struct Block {
@@ -87,6 +88,8 @@ class PointGrid {
   std::vector<Point> ordered_;        // their positions, for sequential scans
   std::vector<std::uint64_t> cell_key_;     // occupied cells' keys, in order
   std::vector<std::uint32_t> cell_begin_;   // CellCount() + 1 offsets into order_
+  // Per cell, the ranges of the 27 cells around it (Block order).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> around_;
   // Open-addressing table: key -> [begin, end) in order_.
   std::vector<std::uint64_t> table_key_;
   std::vector<std::uint32_t> table_begin_, table_end_;
