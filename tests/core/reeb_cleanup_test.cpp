@@ -642,6 +642,13 @@ struct BentKiss {
   }
 };
 
+// The Reeb graph's free ends (nodes of one neighbour).
+std::size_t EndCount(const ReebGraph& r) {
+  std::size_t ends = 0;
+  for (std::uint32_t v : r.Nodes()) ends += r.neighbors(v).size() == 1;
+  return ends;
+}
+
 // Every node above the bottom holds samples of one tube only, and each tube
 // is a path again from the bottom to its free end.
 void ExpectTubesApart(const Hand& h) {
@@ -652,9 +659,7 @@ void ExpectTubesApart(const Hand& h) {
     EXPECT_TRUE(tags[0] == 0 || tags[1] == 0)
         << "node " << v << " at level " << h.reeb.level(v) << " holds " << tags[0] << " + " << tags[1];
   }
-  std::size_t ends = 0;
-  for (std::uint32_t v : h.reeb.Nodes()) ends += h.reeb.neighbors(v).size() == 1;
-  EXPECT_EQ(ends, 2u);
+  EXPECT_EQ(EndCount(h.reeb), 2u);
 }
 
 TEST(SplitKisses, TwoTouchingTubesAreSplit) {
@@ -696,9 +701,7 @@ TEST(SplitKisses, TubesBendingWhereTheyTouchAreSplitAlongTheirSurfaces) {
     EXPECT_LT(std::hypot(centroid[1] - axis[1], centroid[2] - axis[2]), 0.5)
         << "node " << v << " at level " << c.h.reeb.level(v) << " holds " << tags[0] << " + " << tags[1];
   }
-  std::size_t ends = 0;
-  for (std::uint32_t v : c.h.reeb.Nodes()) ends += c.h.reeb.neighbors(v).size() == 1;
-  EXPECT_EQ(ends, 2u);
+  EXPECT_EQ(EndCount(c.h.reeb), 2u);
 }
 
 TEST(SplitKisses, DisabledOrNotPinchedLeavesTheLoop) {
