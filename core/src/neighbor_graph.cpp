@@ -83,8 +83,13 @@ absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
     grid.Around(c, &around);
     for (auto [it, end] = grid.Points(c); it != end; ++it) {
       const std::uint32_t i = *it;
-      nearest(i, k + 1, &around);
-      all_spacing[i] = std::sqrt(found.back().first);
+      // Only the k-th distance is needed here (itself first: k + 1).
+      double kth2 = 0;
+      if (!grid.KthNearestDistance2(points.position[i], std::min(k + 1, n), 2, &kth2, &around)) {
+        nearest(i, k + 1, nullptr);  // not certain on the grid: the k-d tree answers
+        kth2 = found.back().first;
+      }
+      all_spacing[i] = std::sqrt(kth2);
       g.spacing[i] = all_spacing[i];
     }
   }

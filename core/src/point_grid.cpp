@@ -228,6 +228,36 @@ bool PointGrid::Nearest(const Point& q, std::size_t k, int max_shells, std::vect
   return false;
 }
 
+bool PointGrid::KthNearestDistance2(const Point& q, std::size_t k, int max_shells, double* kth,
+                                    const Block* around) const {
+  // From the centre of a block: the k smallest of its points' distances,
+  // kept sorted in a small array (values only: which point is k-th does not
+  // matter, its distance does). Certain under Nearest's rule for shell 1.
+  constexpr std::size_t kMaxK = 64;
+  if (k > 0 && k <= kMaxK && max_shells >= 1 && InCentre(q, around)) {
+    const std::size_t m = around->id.size();
+    const double *px = around->px.data(), *py = around->py.data(), *pz = around->pz.data();
+    double best[kMaxK];
+    std::size_t size = 0;
+    for (std::size_t t = 0; t < m; ++t) {
+      const double dx = px[t] - q[0], dy = py[t] - q[1], dz = pz[t] - q[2];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (size == k && !(d2 < best[k - 1])) continue;
+      std::size_t j = size < k ? size++ : k - 1;
+      for (; j > 0 && d2 < best[j - 1]; --j) best[j] = best[j - 1];
+      best[j] = d2;
+    }
+    if (size == k && best[k - 1] <= cell_ * cell_) {
+      *kth = best[k - 1];
+      return true;
+    }
+  }
+  std::vector<Neighbor> nearest;
+  if (!Nearest(q, k, max_shells, &nearest, around)) return false;
+  *kth = nearest.empty() ? 0 : nearest.back().first;
+  return true;
+}
+
 }  // namespace ogskel
 
 namespace ogskel {

@@ -51,6 +51,12 @@ class PointGrid {
   bool Nearest(const Point& q, std::size_t k, int max_shells, std::vector<Neighbor>* out,
                const Block* around = nullptr) const;
 
+  // The squared distance to q's k-th nearest point (Nearest(...).back()'s,
+  // without the indices: a sample's spacing), under the same conditions as
+  // Nearest; false when that is not certain.
+  bool KthNearestDistance2(const Point& q, std::size_t k, int max_shells, double* kth,
+                           const Block* around = nullptr) const;
+
   // Every point within distance r of q (unsorted), appended to `out` as
   // (squared distance, index). `around`: the block of q's cell, or null.
   void WithinRadius(const Point& q, double r, std::vector<Neighbor>* out, const Block* around = nullptr) const;
