@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "k_best.h"
+
 namespace ogskel {
 namespace {
 
@@ -93,23 +95,11 @@ bool KdTree::Walk(const Point& q, const double& bound2, Leaf&& leaf) const {
 }
 
 void KdTree::Nearest(const Point& q, std::size_t k, std::vector<Neighbor>* out) const {
-  out->clear();
-  if (nodes_.empty() || k == 0) return;
   // The best k so far, sorted (k is small: insertion beats a heap).
-  std::vector<Neighbor>& best = *out;
-  best.reserve(k + 1);
-  double worst = std::numeric_limits<double>::infinity();
-  Walk(q, worst, [&](const Node& node) {
-    for (std::uint32_t t = node.begin; t < node.end; ++t) {
-      const double d2 = Distance2(ordered_[t], q);
-      if (d2 > worst) continue;
-      const Neighbor cand{d2, order_[t]};
-      if (best.size() == k && !(cand < best.back())) continue;
-      auto it = std::upper_bound(best.begin(), best.end(), cand);
-      best.insert(it, cand);
-      if (best.size() > k) best.pop_back();
-      if (best.size() == k) worst = best.back().first;
-    }
+  KBest best(k, out);
+  if (k == 0) return;
+  Walk(q, best.worst(), [&](const Node& node) {
+    for (std::uint32_t t = node.begin; t < node.end; ++t) best.Offer(Distance2(ordered_[t], q), order_[t]);
     return false;
   });
 }

@@ -5,6 +5,8 @@
 #include <limits>
 #include <tuple>
 
+#include "k_best.h"
+
 namespace ogskel {
 namespace {
 
@@ -95,10 +97,8 @@ PointGrid::PointGrid(const std::vector<Point>& points, double cell)
   // Every cell's 27 ranges, looked up once: a caller's passes over the cells
   // (the neighbour graph makes two) then share them.
   around_.resize(27 * cells);
-  const std::uint64_t m = (std::uint64_t{1} << kKeyBits) - 1;
   for (std::size_t c = 0; c < cells; ++c) {
-    const std::int64_t cx = std::int64_t(cell_key_[c] & m), cy = std::int64_t((cell_key_[c] >> kKeyBits) & m),
-                       cz = std::int64_t((cell_key_[c] >> (2 * kKeyBits)) & m);
+    const auto [cx, cy, cz] = Coordinates(c);
     std::size_t t = 27 * c;
     for (std::int64_t z = cz - 1; z <= cz + 1; ++z) {
       for (std::int64_t y = cy - 1; y <= cy + 1; ++y) {
@@ -108,14 +108,20 @@ PointGrid::PointGrid(const std::vector<Point>& points, double cell)
   }
 }
 
-void PointGrid::Around(std::size_t c, Block* block) const {
+std::array<std::int64_t, 3> PointGrid::Coordinates(std::size_t c) const {
   // Key()'s fields back: the grid's coordinates are non-negative and below
   // 2^kKeyBits, so they come back whole.
   const std::uint64_t m = (std::uint64_t{1} << kKeyBits) - 1;
+  return {std::int64_t(cell_key_[c] & m), std::int64_t((cell_key_[c] >> kKeyBits) & m),
+          std::int64_t((cell_key_[c] >> (2 * kKeyBits)) & m)};
+}
+
+void PointGrid::Around(std::size_t c, Block* block) const {
   Block& b = *block;
-  b.x = std::int64_t(cell_key_[c] & m);
-  b.y = std::int64_t((cell_key_[c] >> kKeyBits) & m);
-  b.z = std::int64_t((cell_key_[c] >> (2 * kKeyBits)) & m);
+  const auto [x, y, z] = Coordinates(c);
+  b.x = x;
+  b.y = y;
+  b.z = z;
   for (int t = 0; t < 27; ++t) std::tie(b.begin[t], b.end[t]) = around_[27 * c + t];
   b.px.clear();
   b.py.clear();
@@ -124,7 +130,7 @@ void PointGrid::Around(std::size_t c, Block* block) const {
   // The centre cell first, then shell one from the faces to the corners: a
   // k-nearest scan meets the nearest points early and inserts fewer.
   for (int s = -1; s < 26; ++s) {
-    const int cell = s < 0 ? 13 : ((kShellOne[s][2] + 1) * 3 + kShellOne[s][1] + 1) * 3 + kShellOne[s][0] + 1;
+    const int cell = s < 0 ? BlockIndex(0, 0, 0) : BlockIndex(kShellOne[s][0], kShellOne[s][1], kShellOne[s][2]);
     for (std::uint32_t u = b.begin[cell]; u < b.end[cell]; ++u) {
       b.px.push_back(ordered_[u][0]);
       b.py.push_back(ordered_[u][1]);
@@ -145,38 +151,23 @@ std::pair<std::uint32_t, std::uint32_t> PointGrid::Cell(std::int64_t x, std::int
 
 bool PointGrid::Nearest(const Point& q, std::size_t k, int max_shells, std::vector<Neighbor>* out,
                         const Block* around) const {
-  std::vector<Neighbor>& best = *out;
-  best.clear();
+  KBest kbest(k, out);
+  const std::vector<Neighbor>& best = *out;
   if (order_.empty() || k == 0) return true;
   const std::int64_t cx = CellOf(q[0], 0), cy = CellOf(q[1], 1), cz = CellOf(q[2], 2);
-  double worst = std::numeric_limits<double>::infinity();
-  // best stays sorted by (distance, id): a candidate enters at the end and
-  // moves down to its place.
-  auto offer = [&](double d2, std::uint32_t id) {
-    if (d2 > worst) return;
-    const Neighbor cand{d2, id};
-    if (best.size() < k) {
-      best.push_back(cand);
-    } else if (cand < best.back()) {
-      best.back() = cand;
-    } else {
-      return;
-    }
-    for (std::size_t j = best.size() - 1; j > 0 && cand < best[j - 1]; --j) std::swap(best[j], best[j - 1]);
-    if (best.size() == k) worst = best.back().first;
-  };
+  const double& worst = kbest.worst();
   auto scan = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
     const auto [lo, hi] = CellNear(x, y, z, around);
     for (std::uint32_t t = lo; t < hi; ++t) {
       const Point& p = ordered_[t];
       const double dx = p[0] - q[0], dy = p[1] - q[1], dz = p[2] - q[2];
-      offer(dx * dx + dy * dy + dz * dz, order_[t]);
+      kbest.Offer(dx * dx + dy * dy + dz * dz, order_[t]);
     }
   };
   // A cell none of whose points can enter the k best is skipped: q's
   // distance to its box is beyond the k-th distance so far.
   auto visit = [&](std::int64_t x, std::int64_t y, std::int64_t z) {
-    if (best.size() == k) {
+    if (kbest.full()) {
       const std::int64_t c[3] = {x, y, z};
       double d2 = 0;
       for (int a = 0; a < 3; ++a) {
@@ -194,12 +185,7 @@ bool PointGrid::Nearest(const Point& q, std::size_t k, int max_shells, std::vect
   // k-th distance shrinks early and more of the far cells are skipped; from
   // the centre of a block, shells 0 and 1 are its gathered points.
   if (InCentre(q, around)) {
-    const std::size_t m = around->id.size();
-    const double *px = around->px.data(), *py = around->py.data(), *pz = around->pz.data();
-    for (std::size_t t = 0; t < m; ++t) {
-      const double dx = px[t] - q[0], dy = py[t] - q[1], dz = pz[t] - q[2];
-      offer(dx * dx + dy * dy + dz * dz, around->id[t]);
-    }
+    ForGathered(q, *around, [&](double d2, std::uint32_t id) { kbest.Offer(d2, id); });
   } else {
     scan(cx, cy, cz);
     for (const auto& d : kShellOne) visit(cx + d[0], cy + d[1], cz + d[2]);
@@ -235,18 +221,14 @@ bool PointGrid::KthNearestDistance2(const Point& q, std::size_t k, int max_shell
   // matter, its distance does). Certain under Nearest's rule for shell 1.
   constexpr std::size_t kMaxK = 64;
   if (k > 0 && k <= kMaxK && max_shells >= 1 && InCentre(q, around)) {
-    const std::size_t m = around->id.size();
-    const double *px = around->px.data(), *py = around->py.data(), *pz = around->pz.data();
     double best[kMaxK];
     std::size_t size = 0;
-    for (std::size_t t = 0; t < m; ++t) {
-      const double dx = px[t] - q[0], dy = py[t] - q[1], dz = pz[t] - q[2];
-      const double d2 = dx * dx + dy * dy + dz * dz;
-      if (size == k && !(d2 < best[k - 1])) continue;
+    ForGathered(q, *around, [&](double d2, std::uint32_t) {
+      if (size == k && !(d2 < best[k - 1])) return;
       std::size_t j = size < k ? size++ : k - 1;
       for (; j > 0 && d2 < best[j - 1]; --j) best[j] = best[j - 1];
       best[j] = d2;
-    }
+    });
     if (size == k && best[k - 1] <= cell_ * cell_) {
       *kth = best[k - 1];
       return true;
@@ -271,13 +253,9 @@ void PointGrid::WithinRadius(const Point& q, double r, std::vector<Neighbor>* ou
       hi[0] <= around->x + 1 && hi[1] <= around->y + 1 && hi[2] <= around->z + 1) {
     // Within the block: its gathered points (the cells beyond r hold none
     // within r).
-    const std::size_t m = around->id.size();
-    const double *px = around->px.data(), *py = around->py.data(), *pz = around->pz.data();
-    for (std::size_t t = 0; t < m; ++t) {
-      const double dx = px[t] - q[0], dy = py[t] - q[1], dz = pz[t] - q[2];
-      const double d2 = dx * dx + dy * dy + dz * dz;
-      if (d2 <= r2) out->push_back({d2, around->id[t]});
-    }
+    ForGathered(q, *around, [&](double d2, std::uint32_t id) {
+      if (d2 <= r2) out->push_back({d2, id});
+    });
     return;
   }
   for (std::int64_t x = lo[0]; x <= hi[0]; ++x) {

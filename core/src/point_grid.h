@@ -26,9 +26,9 @@ class PointGrid {
   // The 27 cells around one cell (itself and its neighbours sharing a face,
   // edge or corner), looked up once for all queries from the points of that
   // cell: about five points a cell share the 27 hashed lookups (made once
-  // per cell when the grid is built). Their points
-  // are also gathered into one list, so that a query from the centre cell
-  // scans one array instead of 27 ranges (most queries need no other cell).
+  // per cell when the grid is built). Their points are also gathered into
+  // one list, so that a query from the centre cell scans one array instead
+  // of 27 ranges (most queries need no other cell).
   struct Block {
     std::int64_t x = 0, y = 0, z = 0;  // the centre cell
     std::uint32_t begin[27] = {}, end[27] = {};
@@ -69,13 +69,27 @@ class PointGrid {
   std::pair<std::uint32_t, std::uint32_t> CellNear(std::int64_t x, std::int64_t y, std::int64_t z,
                                                    const Block* around) const {
     if (around) {
-      const std::int64_t dx = x - around->x + 1, dy = y - around->y + 1, dz = z - around->z + 1;
-      if (dx >= 0 && dx < 3 && dy >= 0 && dy < 3 && dz >= 0 && dz < 3) {
-        const int t = int((dz * 3 + dy) * 3 + dx);
+      const std::int64_t dx = x - around->x, dy = y - around->y, dz = z - around->z;
+      if (dx >= -1 && dx <= 1 && dy >= -1 && dy <= 1 && dz >= -1 && dz <= 1) {
+        const int t = BlockIndex(int(dx), int(dy), int(dz));
         return {around->begin[t], around->end[t]};
       }
     }
     return Cell(x, y, z);
+  }
+  // Where the cell at offset (dx, dy, dz), each -1 .. 1, from a block's
+  // centre is in its begin / end (x fastest).
+  static constexpr int BlockIndex(int dx, int dy, int dz) { return ((dz + 1) * 3 + dy + 1) * 3 + dx + 1; }
+  // The integer coordinates of occupied cell c.
+  std::array<std::int64_t, 3> Coordinates(std::size_t c) const;
+  // f(squared distance, id) for each of the block's gathered points.
+  template <typename F>
+  static void ForGathered(const Point& q, const Block& around, F&& f) {
+    const double *px = around.px.data(), *py = around.py.data(), *pz = around.pz.data();
+    for (std::size_t t = 0; t < around.id.size(); ++t) {
+      const double dx = px[t] - q[0], dy = py[t] - q[1], dz = pz[t] - q[2];
+      f(dx * dx + dy * dy + dz * dz, around.id[t]);
+    }
   }
 
   // Whether q lies in the centre cell of `around` (then its gathered
