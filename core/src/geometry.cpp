@@ -7,7 +7,8 @@
 
 namespace ogskel::geometry {
 
-Eigen3 SymmetricEigen(const std::array<double, 6>& u, double tolerance) {
+Eigen3 SymmetricEigen(const std::array<double, 6>& u) {
+  constexpr double tolerance = 1e-30;
   double a[3][3] = {{u[0], u[1], u[2]}, {u[1], u[3], u[4]}, {u[2], u[4], u[5]}};
   double v[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
   for (int sweep = 0; sweep < 32; ++sweep) {
@@ -70,13 +71,12 @@ LeastEigen LeastEigenpair(const std::array<double, 6>& u) {
   const double largest = q + 2 * p * std::cos(phi);
   const double least = q + 2 * p * std::cos(phi + 2 * std::numbers::pi / 3);
   out.values = {least * scale, (3 * q - least - largest) * scale, largest * scale};
-  const Vec3 r0{a00 - least, a01, a02}, r1{a01, a11 - least, a12}, r2{a02, a12, a22 - least};
-  const Vec3 c[3] = {Cross(r0, r1), Cross(r0, r2), Cross(r1, r2)};
+  const Vec3 rows[3] = {{a00 - least, a01, a02}, {a01, a11 - least, a12}, {a02, a12, a22 - least}};
+  const Vec3 c[3] = {Cross(rows[0], rows[1]), Cross(rows[0], rows[2]), Cross(rows[1], rows[2])};
   int best = 0;
   for (int t = 1; t < 3; ++t) {
     if (Dot(c[t], c[t]) > Dot(c[best], c[best])) best = t;
   }
-  const Vec3 rows[3] = {r0, r1, r2};
   int widest = 0;
   for (int t = 1; t < 3; ++t) {
     if (Dot(rows[t], rows[t]) > Dot(rows[widest], rows[widest])) widest = t;

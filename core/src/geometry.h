@@ -44,13 +44,12 @@ inline void AddOuter(const Vec3& d, std::array<double, 6>* upper) {
 // Eigen-decomposition of a symmetric 3x3 matrix given as its upper triangle
 // (xx, xy, xz, yy, yz, zz) by cyclic Jacobi rotations. Eigenvalues ascending;
 // vectors[i] is the unit eigenvector of values[i]. Rotations stop when the
-// off-diagonal mass is at most `tolerance` times the diagonal's (the default:
-// to rounding; a normal estimate needs far less).
+// off-diagonal mass is at most 1e-30 times the diagonal's (to rounding).
 struct Eigen3 {
   Vec3 values;
   std::array<Vec3, 3> vectors;
 };
-Eigen3 SymmetricEigen(const std::array<double, 6>& upper, double tolerance = 1e-30);
+Eigen3 SymmetricEigen(const std::array<double, 6>& upper);
 
 // The eigenvalues of a symmetric 3x3 matrix (upper triangle as above),
 // ascending, in closed form (the trigonometric solution of the
