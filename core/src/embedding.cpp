@@ -76,7 +76,7 @@ class MedialPlacer {
   // was scanned). Sets with fewer than kCrossSectionSamples (16), or collinear or
   // coplanar ones (they bound no inside), keep their position and radius.
   void Place(const std::vector<std::uint32_t>& samples, Vec3* position, double* radius) const {
-    const double start_d = std::sqrt(tree_.NearestOne(*position, kNone).first);
+    const double start_d = Depth(*position);
     const auto [best, best_d] = Deepest(samples, *position, start_d, kPlaceInside * MedianWinding());
     // Only a clearly deeper point is taken: a tube's cross-section already has
     // its centroid on the axis, and small moves there would only make the
@@ -115,22 +115,47 @@ class MedialPlacer {
       const double w = winding.At(q);
       if (w < lowest) {
         lowest = w;
-        depth = std::sqrt(tree_.NearestOne(q, kNone).first);
+        depth = Depth(q);
       }
     }
     return depth;
   }
 
+  // Distance from q to the nearest kept sample.
+  double Depth(const Vec3& q) const { return std::sqrt(tree_.NearestOne(q, kNone).first); }
+
+  // True when no test point of the segment a-b has a winding number below
+  // `inside` (Leaves' test points, stopping at the first that fails).
+  bool Stays(const Vec3& a, const Vec3& b, double inside) const {
+    const WindingNumber& winding = Winding();
+    // From the middle outwards: a segment that leaves does so mostly near its
+    // middle, the ends being inside.
+    for (int k = 1; k < kSegmentChecks; ++k) {
+      const int t = kSegmentChecks / 2 + (k % 2 == 1 ? k / 2 : -(k / 2));
+      const Vec3 q = geometry::Add(a, geometry::Scale(geometry::Sub(b, a), double(t) / kSegmentChecks));
+      if (winding.At(q) < inside) return false;
+    }
+    return true;
+  }
+
   // A point near the middle of a-b where the winding number is at least
-  // `inside`: the deepest such point of the cube around the midpoint as wide
-  // as the segment is long (a chord across a concave corner has the corner
-  // within it); its depth, or 0 when no candidate qualifies.
+  // `inside`: of the cube around the midpoint as wide as the segment is long
+  // (a chord across a concave corner has the corner within it), the deepest
+  // point through which both halves stay inside, or, when there is none, the
+  // deepest inside point (its halves are then tested, and bent, again); its
+  // depth, or 0 when no candidate qualifies. The deepest point alone is often
+  // the middle of a thick body next to the chord (a camel's chest beside its
+  // front leg): the half from there to the limb leaves again, and so do the
+  // halves of every further bend, which all go back to the same deep point.
   std::pair<Vec3, double> InsideNearMiddle(const Vec3& a, const Vec3& b, double inside) const {
     const Vec3 mid = geometry::Scale(geometry::Add(a, b), 0.5);
     const double half = 0.5 * geometry::Distance(a, b);
     const Vec3 lo{mid[0] - half, mid[1] - half, mid[2] - half};
     const Vec3 hi{mid[0] + half, mid[1] + half, mid[2] + half};
-    return DeepestInBox(lo, hi, mid, 0, inside);
+    const auto bends_in = [&](const Vec3& q) { return Stays(a, q, inside) && Stays(q, b, inside); };
+    const auto through = DeepestInBox(lo, hi, mid, 0, inside, bends_in);
+    if (through.second > 0) return through;
+    return DeepestInBox(lo, hi, mid, 0, inside, [](const Vec3&) { return true; });
   }
 
  private:
@@ -149,7 +174,7 @@ class MedialPlacer {
         hi[a] = std::max(hi[a], points_.position[s][a]);
       }
     }
-    auto [best, best_d] = DeepestInBox(lo, hi, start, start_d, inside);
+    auto [best, best_d] = DeepestInBox(lo, hi, start, start_d, inside, [](const Vec3&) { return true; });
     const WindingNumber& winding = Winding();
     // A one-sided view of a thick part sees an arc of its cross-section, and
     // the axis may lie outside the arc's bounding box (an arc under half a
@@ -161,7 +186,7 @@ class MedialPlacer {
     const sample_geometry::Circle circle = sample_geometry::FitCircle(points_, samples);
     const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
     if (circle.fits && circle.residual < kCircleResidual && circle.radius <= extent) {
-      const double d = std::sqrt(tree_.NearestOne(circle.centre, kNone).first);
+      const double d = Depth(circle.centre);
       if (d > best_d && winding.At(circle.centre) >= inside) {
         best_d = d;
         best = circle.centre;
@@ -172,10 +197,11 @@ class MedialPlacer {
 
   // The deepest point of a 5 x 5 x 5 grid over the box lo..hi, refined once
   // on a 3 x 3 x 3 grid a fifth of the step wide around it, that is deeper
-  // than start_d and where the winding number is at least `inside`; or
-  // {start, start_d}.
+  // than start_d, where the winding number is at least `inside` and that
+  // `accept` takes; or {start, start_d}.
+  template <typename Accept>
   std::pair<Vec3, double> DeepestInBox(const Vec3& lo, const Vec3& hi, const Vec3& start, double start_d,
-                                       double inside) const {
+                                       double inside, const Accept& accept) const {
     const WindingNumber& winding = Winding();
     Vec3 best = start;
     double best_d = start_d;
@@ -197,7 +223,7 @@ class MedialPlacer {
             // Most of the box is shallower than the best so far: a sample
             // within best_d settles that without the nearest one's search.
             if (best_d > 0 && tree_.AnyWithin(q, best_d)) continue;
-            const double d = std::sqrt(tree_.NearestOne(q, kNone).first);
+            const double d = Depth(q);
             if (d > best_d) candidates.push_back({d, q});
           }
         }
@@ -209,7 +235,7 @@ class MedialPlacer {
       std::stable_sort(candidates.begin(), candidates.end(),
                        [](const Candidate& a, const Candidate& b) { return a.d > b.d; });
       for (const Candidate& c : candidates) {
-        if (winding.At(c.q) >= inside) {
+        if (winding.At(c.q) >= inside && accept(c.q)) {
           best_d = c.d;
           best = c.q;
           break;

@@ -234,28 +234,35 @@ TEST(EmbedReebGraph, OnAScanWeightsCountTheLabelledPoints) {
   }
 }
 
-// An L of two capsules (radius 1, axes from the origin to (6, 0, 0) and to
-// (0, 6, 0)), its closed surface sampled on a jittered grid, or only the part
-// facing a scanner on +z (normal z >= -0.2). Three Reeb nodes: the arms
-// (x > 2, y > 2), joined by one edge, and the corner between them: the
-// straight chord between the arms' nodes crosses the air inside the corner.
+// An L of two capsules (radii radius_x and radius_y, 1 unless given; axes
+// from (start_x, 0, 0), the origin unless given, to (6, 0, 0) and from the
+// origin to (0, 6, 0)), its closed surface sampled
+// on a jittered grid about 0.1 apart, or only the part facing a scanner on +z
+// (normal z >= -0.2). Three Reeb nodes: the arms (x > 2, y > 2), joined
+// by one edge, and the corner between them: the straight chord between the
+// arms' nodes crosses the air inside the corner.
 struct ElbowCase {
   Cloud cloud;
   Octree order;
   WorkingPoints points;
   NeighborGraph graph;
   ReebGraph reeb;
+  std::array<double, 2> radius;
+  std::array<double, 2> start;  // of each axis
 
-  static double AxisDistance(const Vec3& p) {
+  // Distance from the nearest arm's axis in that arm's radii: above 1 is
+  // outside the L.
+  double AxisDistance(const Vec3& p) const {
     auto to_segment = [&](int axis) {
       Vec3 q{0, 0, 0};
-      q[axis] = std::clamp(p[axis], 0.0, 6.0);
-      return std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]);
+      q[axis] = std::clamp(p[axis], start[axis], 6.0);
+      return std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) / radius[axis];
     };
     return std::min(to_segment(0), to_segment(1));
   }
 
-  explicit ElbowCase(bool one_sided) {
+  explicit ElbowCase(bool one_sided, double radius_x = 1, double radius_y = 1, double start_x = 0)
+      : radius{radius_x, radius_y}, start{start_x, 0} {
     std::vector<Vec3> pos;
     std::mt19937 rng(7);
     std::uniform_real_distribution<double> jitter(-0.02, 0.02);
@@ -263,11 +270,14 @@ struct ElbowCase {
     // kept when outside the other capsule.
     for (int axis = 0; axis < 2; ++axis) {
       const int u = 1 - axis, v = 2;
-      for (int i = -10; i <= 70; ++i) {
-        const double t = 0.1 * i;  // along the axis; beyond [0, 6]: the caps
-        const double along = std::clamp(t, 0.0, 6.0);
-        const double cap = t < 0 ? -t : t > 6 ? t - 6 : 0;
-        const double r = std::sqrt(std::max(0.0, 1 - cap * cap));
+      const double rad = radius[axis];
+      const int first = static_cast<int>(std::round(10 * (start[axis] - rad)));
+      const int last = static_cast<int>(std::round(10 * (6 + rad)));
+      for (int i = first; i <= last; ++i) {
+        const double t = 0.1 * i;  // along the axis; beyond [start, 6]: the caps
+        const double along = std::clamp(t, start[axis], 6.0);
+        const double cap = t < start[axis] ? start[axis] - t : t > 6 ? t - 6 : 0;
+        const double r = std::sqrt(std::max(0.0, rad * rad - cap * cap));
         const int count = std::max(1, int(std::round(63 * r)));
         for (int k = 0; k < count; ++k) {
           const double phi = 2 * std::numbers::pi * (k + 0.5 * (i & 1)) / count;
@@ -276,8 +286,8 @@ struct ElbowCase {
           p[u] = r * std::cos(phi) + jitter(rng);
           p[v] = r * std::sin(phi) + jitter(rng);
           Vec3 q{0, 0, 0};  // the other capsule's nearest axis point
-          q[1 - axis] = std::clamp(p[1 - axis], 0.0, 6.0);
-          if (std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) < 1 - 1e-9) continue;
+          q[1 - axis] = std::clamp(p[1 - axis], start[1 - axis], 6.0);
+          if (std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]) < radius[1 - axis] - 1e-9) continue;
           Vec3 centre{0, 0, 0};
           centre[axis] = along;
           const Vec3 n{p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]};
@@ -304,8 +314,8 @@ struct ElbowCase {
     reeb.AddEdge(x, y);
   }
 
-  // The largest distance from the L's axis along the skeleton's edges.
-  // `inward`: passed to EmbedReebGraph.
+  // The largest AxisDistance along the skeleton's edges. `inward`: passed to
+  // EmbedReebGraph.
   double WorstEdgeDistance(bool bend, const std::vector<Vec3>* inward = nullptr) const {
     EmbeddingOptions o;
     o.boundary_nodes = false;  // the chord itself
@@ -334,6 +344,18 @@ TEST(EmbedReebGraph, EdgesThatLeaveTheShapeAreBentThroughIt) {
     // ... with it, the path stays inside.
     EXPECT_LT(c.WorstEdgeDistance(true), 1.0);
   }
+}
+
+// A thick arm (radius 2, its axis from x = 1.5) and a thin one (0.5) entering
+// its rounded end: the deepest points near the chord's middle lie on the
+// thick arm's axis, and the half from there to the thin arm's node still
+// crosses the air, as does every later half through the thick arm's deepest
+// points (a camel's chest beside its front leg). The bend goes through a
+// point from which both halves stay inside, near the corner.
+TEST(EmbedReebGraph, BendsGoThroughAPointFromWhichBothHalvesStayInside) {
+  const ElbowCase c(false, 2.0, 0.5, 1.5);
+  EXPECT_GT(c.WorstEdgeDistance(false), 1.5);
+  EXPECT_LT(c.WorstEdgeDistance(true), 1.0);
 }
 
 TEST(EmbedReebGraph, TakesTheInwardNormalsItIsGiven) {

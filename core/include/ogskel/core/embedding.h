@@ -35,9 +35,11 @@ struct EmbeddingOptions {
   bool medial_nodes = true;
   // Beyond the paper: an edge whose segment leaves the shape (the winding
   // number drops below 0.95 of its median at the nodes at one of nine test
-  // points) is bent through the deepest inside point near its middle, up to
-  // 8 times over; the pipeline's junction-to-limb chords across concave
-  // parts and one-sided views' arcs. Needs medial_nodes. Valid: true / false.
+  // points) is bent through the deepest point near its middle from which
+  // both halves stay inside (or, when there is none, the deepest inside
+  // point), up to 8 times over; the pipeline's junction-to-limb chords across
+  // concave parts and one-sided views' arcs. Needs medial_nodes. Valid: true
+  // / false.
   bool bend_edges = true;
 };
 
