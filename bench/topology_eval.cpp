@@ -76,6 +76,7 @@ bool SetOption(ogskel::SkeletonizeOptions& o, const std::string& assignment) {
   OGSKEL_OPTION("spurs.min_reach", spurs.min_reach)
   OGSKEL_OPTION("embedding.boundary_nodes", embedding.boundary_nodes)
   OGSKEL_OPTION("embedding.bend_edges", embedding.bend_edges)
+  OGSKEL_OPTION("embedding.trim_capped_tips", embedding.trim_capped_tips)
 #undef OGSKEL_OPTION
   return false;
 }

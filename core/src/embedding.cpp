@@ -341,6 +341,76 @@ void BendOutsideEdges(const MedialPlacer& medial, double spacing, Skeleton* sk) 
   sk->edges = std::move(out);
 }
 
+// The radius of a piece's cross-section from its middle principal variance
+// (a ring of radius r has r^2 / 2 in the two directions across its axis): a
+// slab's ring, a long piece of tube and a cap's disc all give their radius
+// (the disc r / sqrt 2), whatever the piece's length along the axis.
+double CrossSectionRadius(const WorkingPoints& points, const std::vector<std::uint32_t>& samples) {
+  const auto eig = geometry::SymmetricEigen(MomentsOfSamples(points, samples).cov);
+  return std::sqrt(std::max(0.0, 2 * eig.values[1]));
+}
+
+// Beyond the paper: a curve skeleton ends inside its limb, at the centre of
+// the last inscribed ball (the medial axis does, and so does the
+// mean-curvature-flow skeleton realmesh.py compares with), not on the
+// surface. The Reeb graph's first pieces at a limb's end are caps or slivers
+// of surface: at a rounded end small caps, at a flat end (a wrist cut square)
+// the cap's disc and the rings just behind it, and where the slabs start on a
+// broad end, arcs of small geodesic circles. Their nodes lie close to the
+// surface: their inscribed ball (depth) is far smaller than their
+// cross-section (CrossSectionRadius), where a node on a tube's axis has the
+// two equal. Such nodes are trimmed from each tip inwards while they lie
+// within one cross-section radius of the tip. A branch is shortened, never
+// removed: the node next to its junction stays, and so does the last node of
+// a path, and the new tip stays outside the junction's ball (a tip inside it
+// is a bump, which PruneSkeletonSpurs would remove with the whole branch).
+// Scraps of fewer than kCrossSectionSamples samples have no reliable
+// cross-section and stay.
+void TrimCappedTips(const WorkingPoints& points, const ReebGraph& reeb, const MedialPlacer& medial,
+                    const std::vector<SkeletonNode>& place, std::vector<std::uint32_t>* heir) {
+  // A node is capped when its depth is below this share of its piece's
+  // cross-section radius: on a tube's axis the two are equal, at a flat cap's
+  // centre the depth is 0 (realmesh at seeds 5000 / 7000: 66 / 60 at 0.35,
+  // 68 / 61 at 0.5, 66 / 62 at 0.7; bench/RESULTS.md).
+  constexpr double kCappedDepth = 0.5;
+  std::vector<std::uint32_t>& h = *heir;
+  for (std::uint32_t tip : reeb.Nodes()) {
+    if (reeb.neighbors(tip).size() != 1 || h[tip] != kNone) continue;
+    // The branch: tip .. its junction (kNone at the end of a path).
+    std::vector<std::uint32_t> chain{tip};
+    std::uint32_t junction = kNone;
+    for (std::uint32_t prev = kNone, x = tip;;) {
+      std::uint32_t next = kNone;
+      for (std::uint32_t u : reeb.neighbors(x)) {
+        if (u != prev) next = u;
+      }
+      if (next == kNone || h[next] != kNone) break;
+      if (reeb.neighbors(next).size() > 2) {
+        junction = next;
+        break;
+      }
+      chain.push_back(next);
+      prev = x;
+      x = next;
+    }
+    const Vec3 end = place[tip].position;
+    // Each trimmed node's heir is the next one inwards.
+    for (std::size_t k = 0; k + 1 < chain.size(); ++k) {
+      const std::uint32_t x = chain[k], next = chain[k + 1];
+      if (reeb.members(x).size() < sample_geometry::kCrossSectionSamples) break;
+      const Vec3 q = place[x].position;
+      const double across = CrossSectionRadius(points, reeb.members(x));
+      if (!(medial.Depth(q) < kCappedDepth * across)) break;
+      if (geometry::Distance(end, q) > across) break;
+      if (junction != kNone &&
+          geometry::Distance(place[next].position, place[junction].position) <= place[junction].radius) {
+        break;
+      }
+      h[x] = next;
+    }
+  }
+}
+
 }  // namespace
 
 absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree,
@@ -350,38 +420,51 @@ absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree
                                         const std::vector<Vec3>* inward) {
   Skeleton sk;
   const std::vector<std::uint32_t> nodes = reeb.Nodes();
-  std::vector<std::uint32_t> index(reeb.capacity(), kNone);
-  std::vector<std::uint32_t> node_of_sample(points.size(), kNone);  // placing samples only
-  std::vector<std::uint32_t> label_of_sample(points.size(), kNone);
+  // Each Reeb node's place: the centroid of its samples, with the spread
+  // across them as radius, then (medial_nodes) the deepest inside point.
+  std::vector<SkeletonNode> place(reeb.capacity());
   for (std::uint32_t v : nodes) {
-    index[v] = static_cast<std::uint32_t>(sk.nodes.size());
     const CellMoments m = MomentsOfSamples(points, reeb.members(v));
-    SkeletonNode node;
-    node.position = m.mean;
-    node.radius = m.count > 0 ? m.SpreadAcross() : 0;
-    for (std::uint32_t s : reeb.members(v)) {
-      node.weight += points.weight[s];
-      node_of_sample[s] = label_of_sample[s] = index[v];
-    }
-    for (std::uint32_t s : reeb.absorbed(v)) {
-      node.weight += points.weight[s];
-      label_of_sample[s] = index[v];
-    }
-    sk.nodes.push_back(node);
+    place[v].position = m.mean;
+    place[v].radius = m.count > 0 ? m.SpreadAcross() : 0;
   }
   std::optional<MedialPlacer> medial;
   if (options.medial_nodes && !nodes.empty()) {
     std::vector<Vec3> centres;
-    for (const SkeletonNode& n : sk.nodes) centres.push_back(n.position);
+    for (std::uint32_t v : nodes) centres.push_back(place[v].position);
     medial.emplace(points, graph, reeb, centres, inward);
-    for (std::uint32_t v : nodes) medial->Place(reeb.members(v), &sk.nodes[index[v]].position, &sk.nodes[index[v]].radius);
+    for (std::uint32_t v : nodes) medial->Place(reeb.members(v), &place[v].position, &place[v].radius);
+  }
+  // Trimmed tip nodes hand their samples and weight to the next node inwards.
+  std::vector<std::uint32_t> heir(reeb.capacity(), kNone);
+  if (medial && options.trim_capped_tips) TrimCappedTips(points, reeb, *medial, place, &heir);
+  std::vector<std::uint32_t> index(reeb.capacity(), kNone);
+  for (std::uint32_t v : nodes) {
+    if (heir[v] != kNone) continue;
+    index[v] = static_cast<std::uint32_t>(sk.nodes.size());
+    sk.nodes.push_back(place[v]);
+  }
+  std::vector<std::uint32_t> node_of_sample(points.size(), kNone);  // placing samples only
+  std::vector<std::uint32_t> label_of_sample(points.size(), kNone);
+  for (std::uint32_t v : nodes) {
+    std::uint32_t kept = v;
+    while (heir[kept] != kNone) kept = heir[kept];
+    SkeletonNode& node = sk.nodes[index[kept]];
+    for (std::uint32_t s : reeb.members(v)) {
+      node.weight += points.weight[s];
+      node_of_sample[s] = label_of_sample[s] = index[kept];
+    }
+    for (std::uint32_t s : reeb.absorbed(v)) {
+      node.weight += points.weight[s];
+      label_of_sample[s] = index[kept];
+    }
   }
   if (control && control->cancelled()) return Cancelled();
   // Edges, each through the centroid of the samples where the two pieces meet.
   std::vector<std::array<std::uint32_t, 2>> edges;
   for (std::uint32_t v : nodes) {
     for (std::uint32_t u : reeb.neighbors(v)) {
-      if (v < u) edges.push_back({index[v], index[u]});
+      if (v < u && index[v] != kNone && index[u] != kNone) edges.push_back({index[v], index[u]});
     }
   }
   std::sort(edges.begin(), edges.end());

@@ -374,6 +374,107 @@ TEST(EmbedReebGraph, TakesTheInwardNormalsItIsGiven) {
   EXPECT_GT(c.WorstEdgeDistance(true, &outward), 1.2);
 }
 
+// A tube of radius 1 along x, from a flat end (a disc at x = 0) to a
+// rounded one (a half sphere from x = 6 to its apex at x = 7), sampled about
+// 0.1 apart; one Reeb node per slab 0.25 wide, in a path.
+struct FlatEndCase {
+  Cloud cloud;
+  Octree order;
+  WorkingPoints points;
+  NeighborGraph graph;
+  ReebGraph reeb;
+  std::vector<Vec3> pos;
+
+  FlatEndCase() {
+    for (int i = 1; i <= 9; ++i) {  // the disc
+      for (const Vec3& p : testing_util::RingSamples({0, 0, 0}, 0.1 * i, 7 * i, 0, 0.3 * i)) pos.push_back(p);
+    }
+    pos.push_back({0, 0, 0});
+    for (int i = 0; i <= 60; ++i) {  // the tube
+      for (const Vec3& p : testing_util::RingSamples({0.1 * i, 0, 0}, 1, 63, 0, 0.05 * (i & 1))) pos.push_back(p);
+    }
+    for (int i = 1; i <= 9; ++i) {  // the half sphere
+      const double r = std::sqrt(1 - 0.01 * i * i);
+      const int count = std::max(6, int(std::round(63 * r)));
+      for (const Vec3& p : testing_util::RingSamples({6 + 0.1 * i, 0, 0}, r, count, 0)) pos.push_back(p);
+    }
+    pos.push_back({7, 0, 0});
+    points = testing_util::HandPoints(pos);
+    for (const Vec3& p : pos) {
+      for (double x : p) cloud.push_back(static_cast<float>(x));
+    }
+    order = testing_util::IdentityOrder(pos.size());
+    auto g = BuildNeighborGraph(points, NeighborGraphOptions{}, nullptr);
+    EXPECT_TRUE(g.ok());
+    graph = *std::move(g);
+    std::vector<std::vector<std::uint32_t>> slab(28);
+    for (std::uint32_t s = 0; s < pos.size(); ++s) {
+      slab[std::min<std::size_t>(27, static_cast<std::size_t>(pos[s][0] / 0.25 + 1e-9))].push_back(s);
+    }
+    std::uint32_t prev = ReebGraph::kNone;
+    for (std::size_t k = 0; k < slab.size(); ++k) {
+      const std::uint32_t v = reeb.AddNode(slab[k], static_cast<std::int64_t>(k));
+      if (prev != ReebGraph::kNone) reeb.AddEdge(prev, v);
+      prev = v;
+    }
+  }
+
+  absl::StatusOr<Skeleton> Embed(bool trim) const {
+    EmbeddingOptions o;
+    o.trim_capped_tips = trim;
+    return EmbedReebGraph(View(cloud), order, points, graph, reeb, o, true, nullptr);
+  }
+
+  // The distance from p to the nearest sample.
+  double Depth(const Vec3& p) const {
+    double best = 1e300;
+    for (const Vec3& q : pos) best = std::min(best, std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]));
+    return best;
+  }
+};
+
+// The skeleton's two ends, lowest x first.
+std::array<Vec3, 2> Ends(const Skeleton& sk) {
+  std::vector<int> degree(sk.nodes.size(), 0);
+  for (const auto& [a, b] : sk.edges) {
+    ++degree[a];
+    ++degree[b];
+  }
+  std::vector<Vec3> ends;
+  for (std::size_t v = 0; v < sk.nodes.size(); ++v) {
+    if (degree[v] == 1) ends.push_back(sk.nodes[v].position);
+  }
+  EXPECT_EQ(ends.size(), 2u);
+  if (ends.size() != 2) return {};
+  if (ends[0][0] > ends[1][0]) std::swap(ends[0], ends[1]);
+  return {ends[0], ends[1]};
+}
+
+TEST(EmbedReebGraph, BranchesEndInsideTheirLimbNotOnItsFlatEnd) {
+  const FlatEndCase c;
+  auto untrimmed = c.Embed(false);
+  ASSERT_TRUE(untrimmed.ok()) << untrimmed.status();
+  // Without the trim, the flat end's first piece (the disc and the first
+  // rings) leaves its node a fifth of a radius from the surface.
+  EXPECT_LT(c.Depth(Ends(*untrimmed)[0]), 0.2);
+  auto sk = c.Embed(true);
+  ASSERT_TRUE(sk.ok()) << sk.status();
+  const std::array<Vec3, 2> ends = Ends(*sk);
+  // Both ends are at least a third of the radius inside, and within about
+  // one radius of the tube's ends (0 and 7).
+  EXPECT_GE(c.Depth(ends[0]), 0.35);
+  EXPECT_LE(ends[0][0], 1.0);
+  EXPECT_GE(c.Depth(ends[1]), 0.35);
+  EXPECT_GE(ends[1][0], 6.0);
+  // The trimmed nodes' points belong to the nodes that stay: every point is
+  // labelled with a node, and the weights add up to the points.
+  double weight = 0;
+  for (const SkeletonNode& n : sk->nodes) weight += n.weight;
+  EXPECT_EQ(weight, static_cast<double>(c.pos.size()));
+  for (std::uint32_t l : sk->point_labels) EXPECT_LT(l, sk->nodes.size());
+  EXPECT_LT(sk->nodes.size(), untrimmed->nodes.size());
+}
+
 TEST(EmbedReducedGraph, NodesAreTheReducedMomentsAndLabelsFollowTheLeaves) {
   synthetic::ScanOptions so;
   so.points = 8000;

@@ -89,6 +89,8 @@ const std::vector<OptionInfo>& OptionTable() {
        OGSKEL_OPTION_FIELD(embedding.medial_nodes), "nodes at the deepest inside point of their piece"},
       {"embedding.bend_edges", "embedding_bend_edges", OptionType::kBool,
        OGSKEL_OPTION_FIELD(embedding.bend_edges), "edges that leave the shape go through an inside point"},
+      {"embedding.trim_capped_tips", "embedding_trim_capped_tips", OptionType::kBool,
+       OGSKEL_OPTION_FIELD(embedding.trim_capped_tips), "branches end a limb's last inscribed ball from a flat end"},
       {"compute_labels", "compute_labels", OptionType::kBool, OGSKEL_OPTION_FIELD(compute_labels),
        "label each point with the node that absorbed it", "return_labels", true},
   };

@@ -41,6 +41,14 @@ struct EmbeddingOptions {
   // concave parts and one-sided views' arcs. Needs medial_nodes. Valid: true
   // / false.
   bool bend_edges = true;
+  // Beyond the paper: a branch's last nodes whose inscribed ball is less than
+  // half their piece's cross-section radius (caps and slivers of surface at
+  // a limb's end, near the surface rather than on the axis) are trimmed, up
+  // to one cross-section radius from the tip, so that the branch ends inside
+  // the limb as the medial axis does; their points go to the next node
+  // inwards. Branches are shortened, never removed. Needs medial_nodes.
+  // Valid: true / false.
+  bool trim_capped_tips = true;
 };
 
 // EmbedReebGraph: one node per alive Reeb node at the point-weighted centroid
