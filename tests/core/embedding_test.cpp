@@ -234,6 +234,26 @@ TEST(EmbedReebGraph, OnAScanWeightsCountTheLabelledPoints) {
   }
 }
 
+// A surface sampled at the given points, one input point per sample, and its
+// neighbour graph.
+struct SampledSurface {
+  Cloud cloud;
+  Octree order;
+  WorkingPoints points;
+  NeighborGraph graph;
+
+  void Sample(const std::vector<Vec3>& pos) {
+    points = testing_util::HandPoints(pos);
+    for (const Vec3& p : pos) {
+      for (double x : p) cloud.push_back(static_cast<float>(x));
+    }
+    order = testing_util::IdentityOrder(pos.size());
+    auto g = BuildNeighborGraph(points, NeighborGraphOptions{}, nullptr);
+    EXPECT_TRUE(g.ok());
+    graph = *std::move(g);
+  }
+};
+
 // An L of two capsules (radii radius_x and radius_y, 1 unless given; axes
 // from (start_x, 0, 0), the origin unless given, to (6, 0, 0) and from the
 // origin to (0, 6, 0)), its closed surface sampled
@@ -241,11 +261,7 @@ TEST(EmbedReebGraph, OnAScanWeightsCountTheLabelledPoints) {
 // (normal z >= -0.2). Three Reeb nodes: the arms (x > 2, y > 2), joined
 // by one edge, and the corner between them: the straight chord between the
 // arms' nodes crosses the air inside the corner.
-struct ElbowCase {
-  Cloud cloud;
-  Octree order;
-  WorkingPoints points;
-  NeighborGraph graph;
+struct ElbowCase : SampledSurface {
   ReebGraph reeb;
   std::array<double, 2> radius;
   std::array<double, 2> start;  // of each axis
@@ -296,14 +312,7 @@ struct ElbowCase {
         }
       }
     }
-    points = testing_util::HandPoints(pos);
-    for (const Vec3& p : pos) {
-      for (double x : p) cloud.push_back(static_cast<float>(x));
-    }
-    order = testing_util::IdentityOrder(pos.size());
-    auto g = BuildNeighborGraph(points, NeighborGraphOptions{}, nullptr);
-    EXPECT_TRUE(g.ok());
-    graph = *std::move(g);
+    Sample(pos);
     std::vector<std::uint32_t> arm_x, arm_y, corner;
     for (std::uint32_t s = 0; s < pos.size(); ++s) {
       (pos[s][0] > 2 ? arm_x : pos[s][1] > 2 ? arm_y : corner).push_back(s);
@@ -377,11 +386,7 @@ TEST(EmbedReebGraph, TakesTheInwardNormalsItIsGiven) {
 // A tube of radius 1 along x, from a flat end (a disc at x = 0) to a
 // rounded one (a half sphere from x = 6 to its apex at x = 7), sampled about
 // 0.1 apart; one Reeb node per slab 0.25 wide, in a path.
-struct FlatEndCase {
-  Cloud cloud;
-  Octree order;
-  WorkingPoints points;
-  NeighborGraph graph;
+struct FlatEndCase : SampledSurface {
   ReebGraph reeb;
   std::vector<Vec3> pos;
 
@@ -399,14 +404,7 @@ struct FlatEndCase {
       for (const Vec3& p : testing_util::RingSamples({6 + 0.1 * i, 0, 0}, r, count, 0)) pos.push_back(p);
     }
     pos.push_back({7, 0, 0});
-    points = testing_util::HandPoints(pos);
-    for (const Vec3& p : pos) {
-      for (double x : p) cloud.push_back(static_cast<float>(x));
-    }
-    order = testing_util::IdentityOrder(pos.size());
-    auto g = BuildNeighborGraph(points, NeighborGraphOptions{}, nullptr);
-    EXPECT_TRUE(g.ok());
-    graph = *std::move(g);
+    Sample(pos);
     std::vector<std::vector<std::uint32_t>> slab(28);
     for (std::uint32_t s = 0; s < pos.size(); ++s) {
       slab[std::min<std::size_t>(27, static_cast<std::size_t>(pos[s][0] / 0.25 + 1e-9))].push_back(s);
