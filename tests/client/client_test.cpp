@@ -451,7 +451,13 @@ TEST_F(ClientTest, WithoutALimitOnAttemptsRetriesGoOnAtTheCappedBackoffUntilTheD
     delays.push_back(delay);
   };
   auto r = (*client)->Skeletonize(View(small_), {}, call);
-  EXPECT_EQ(r.status().code(), absl::StatusCode::kUnavailable) << r.status();
+  // The last attempt's error when no time was left for another, or the
+  // deadline itself when it cut an attempt short (on a loaded machine an
+  // attempt at a closed port can take long enough); never a success or
+  // another error.
+  EXPECT_TRUE(r.status().code() == absl::StatusCode::kUnavailable ||
+              r.status().code() == absl::StatusCode::kDeadlineExceeded)
+      << r.status();
   // Far more than a count of 5, each within the cap (and its jitter).
   EXPECT_GT(delays.size(), 10u);
   for (std::chrono::milliseconds d : delays) EXPECT_LE(d, std::chrono::milliseconds(10));
