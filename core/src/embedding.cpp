@@ -20,6 +20,9 @@ absl::Status Cancelled() {
   return absl::CancelledError("skeletonize cancelled while embedding the skeleton");
 }
 
+// An `accept` for MedialPlacer's searches that takes every point.
+constexpr auto kAnyPoint = [](const Vec3&) { return true; };
+
 // Point-weighted moments of a set of samples.
 CellMoments MomentsOfSamples(const WorkingPoints& points, const std::vector<std::uint32_t>& samples) {
   CellMoments m;
@@ -111,7 +114,7 @@ class MedialPlacer {
     const WindingNumber& winding = Winding();
     double lowest = inside, depth = -1;
     for (int t = 1; t < kSegmentChecks; ++t) {
-      const Vec3 q = geometry::Add(a, geometry::Scale(geometry::Sub(b, a), double(t) / kSegmentChecks));
+      const Vec3 q = TestPoint(a, b, t);
       const double w = winding.At(q);
       if (w < lowest) {
         lowest = w;
@@ -124,6 +127,11 @@ class MedialPlacer {
   // Distance from q to the nearest kept sample.
   double Depth(const Vec3& q) const { return std::sqrt(tree_.NearestOne(q, kNone).first); }
 
+  // Test point t (1 .. kSegmentChecks - 1) of the segment a-b.
+  static Vec3 TestPoint(const Vec3& a, const Vec3& b, int t) {
+    return geometry::Add(a, geometry::Scale(geometry::Sub(b, a), double(t) / kSegmentChecks));
+  }
+
   // True when no test point of the segment a-b has a winding number below
   // `inside` (Leaves' test points, stopping at the first that fails).
   bool Stays(const Vec3& a, const Vec3& b, double inside) const {
@@ -132,8 +140,7 @@ class MedialPlacer {
     // middle, the ends being inside.
     for (int k = 1; k < kSegmentChecks; ++k) {
       const int t = kSegmentChecks / 2 + (k % 2 == 1 ? k / 2 : -(k / 2));
-      const Vec3 q = geometry::Add(a, geometry::Scale(geometry::Sub(b, a), double(t) / kSegmentChecks));
-      if (winding.At(q) < inside) return false;
+      if (winding.At(TestPoint(a, b, t)) < inside) return false;
     }
     return true;
   }
@@ -153,9 +160,16 @@ class MedialPlacer {
     const Vec3 lo{mid[0] - half, mid[1] - half, mid[2] - half};
     const Vec3 hi{mid[0] + half, mid[1] + half, mid[2] + half};
     const auto bends_in = [&](const Vec3& q) { return Stays(a, q, inside) && Stays(q, b, inside); };
-    const auto through = DeepestInBox(lo, hi, mid, 0, inside, bends_in);
+    Found plain;
+    const auto through = DeepestInBox(lo, hi, mid, 0, inside, bends_in, &plain);
     if (through.second > 0) return through;
-    return DeepestInBox(lo, hi, mid, 0, inside, [](const Vec3&) { return true; });
+    // The search without the both-halves test: its first round's winner is
+    // the first inside candidate of the round just made (the same grid, depths
+    // and order); only its refinement is left.
+    Vec3 best = plain.q;
+    double best_d = plain.d;
+    SearchRound(best, FineStep(lo, hi), 1, inside, kAnyPoint, &best, &best_d, nullptr);
+    return {best, best_d};
   }
 
  private:
@@ -174,7 +188,7 @@ class MedialPlacer {
         hi[a] = std::max(hi[a], points_.position[s][a]);
       }
     }
-    auto [best, best_d] = DeepestInBox(lo, hi, start, start_d, inside, [](const Vec3&) { return true; });
+    auto [best, best_d] = DeepestInBox(lo, hi, start, start_d, inside, kAnyPoint);
     const WindingNumber& winding = Winding();
     // A one-sided view of a thick part sees an arc of its cross-section, and
     // the axis may lie outside the arc's bounding box (an arc under half a
@@ -195,56 +209,83 @@ class MedialPlacer {
     return {best, best_d};
   }
 
+  struct Found {
+    Vec3 q;
+    double d;
+  };
+  static constexpr int kSteps = 5;  // the first round's grid: kSteps^3 over the box
+
   // The deepest point of a 5 x 5 x 5 grid over the box lo..hi, refined once
   // on a 3 x 3 x 3 grid a fifth of the step wide around it, that is deeper
   // than start_d, where the winding number is at least `inside` and that
-  // `accept` takes; or {start, start_d}.
+  // `accept` takes; or {start, start_d}. `first_round_inside` (or null): the
+  // first round's winner without `accept`, or {start, start_d}.
   template <typename Accept>
   std::pair<Vec3, double> DeepestInBox(const Vec3& lo, const Vec3& hi, const Vec3& start, double start_d,
-                                       double inside, const Accept& accept) const {
-    const WindingNumber& winding = Winding();
+                                       double inside, const Accept& accept,
+                                       Found* first_round_inside = nullptr) const {
+    const Vec3 step = CoarseStep(lo, hi);
+    const Vec3 centre{lo[0] + 2.5 * step[0], lo[1] + 2.5 * step[1], lo[2] + 2.5 * step[2]};
     Vec3 best = start;
     double best_d = start_d;
-    constexpr int kSteps = 5;
+    if (first_round_inside) *first_round_inside = {start, start_d};
+    SearchRound(centre, step, 2, inside, accept, &best, &best_d, first_round_inside);
+    SearchRound(best, FineStep(lo, hi), 1, inside, accept, &best, &best_d, nullptr);
+    return {best, best_d};
+  }
+
+  // The first round's step, and the second's: a fifth of it.
+  static Vec3 CoarseStep(const Vec3& lo, const Vec3& hi) {
     Vec3 step;
     for (int a = 0; a < 3; ++a) step[a] = (hi[a] - lo[a]) / kSteps;
-    Vec3 centre{lo[0] + 2.5 * step[0], lo[1] + 2.5 * step[1], lo[2] + 2.5 * step[2]};
-    for (int round = 0; round < 2; ++round) {
-      const int half = round == 0 ? 2 : 1;
-      struct Candidate {
-        double d;
-        Vec3 q;
-      };
-      std::vector<Candidate> candidates;
-      for (int i = -half; i <= half; ++i) {
-        for (int j = -half; j <= half; ++j) {
-          for (int k = -half; k <= half; ++k) {
-            const Vec3 q{centre[0] + i * step[0], centre[1] + j * step[1], centre[2] + k * step[2]};
-            // Most of the box is shallower than the best so far: a sample
-            // within best_d settles that without the nearest one's search.
-            if (best_d > 0 && tree_.AnyWithin(q, best_d)) continue;
-            const double d = Depth(q);
-            if (d > best_d) candidates.push_back({d, q});
-          }
+    return step;
+  }
+  static Vec3 FineStep(const Vec3& lo, const Vec3& hi) { return geometry::Scale(CoarseStep(lo, hi), 1.0 / kSteps); }
+
+  // One round of DeepestInBox: of the (2 half + 1)^3 grid points `step` apart
+  // around `centre` that are deeper than *best_d, the deepest where the
+  // winding number is at least `inside` and that `accept` takes becomes
+  // *best. `first_inside` (or null): the deepest where the winding number is
+  // at least `inside`, whatever `accept` says.
+  template <typename Accept>
+  void SearchRound(const Vec3& centre, const Vec3& step, int half, double inside, const Accept& accept,
+                   Vec3* best, double* best_d, Found* first_inside) const {
+    const WindingNumber& winding = Winding();
+    struct Candidate {
+      double d;
+      Vec3 q;
+    };
+    std::vector<Candidate> candidates;
+    for (int i = -half; i <= half; ++i) {
+      for (int j = -half; j <= half; ++j) {
+        for (int k = -half; k <= half; ++k) {
+          const Vec3 q{centre[0] + i * step[0], centre[1] + j * step[1], centre[2] + k * step[2]};
+          // Most of the box is shallower than the best so far: a sample
+          // within best_d settles that without the nearest one's search.
+          if (*best_d > 0 && tree_.AnyWithin(q, *best_d)) continue;
+          const double d = Depth(q);
+          if (d > *best_d) candidates.push_back({d, q});
         }
       }
-      // The deepest candidate inside the shape, so the deepest first: the
-      // winding number (the costly test) is then evaluated until one passes,
-      // not for every candidate deeper than the best so far (most of a thick
-      // body's box is inside: one test instead of several).
-      std::stable_sort(candidates.begin(), candidates.end(),
-                       [](const Candidate& a, const Candidate& b) { return a.d > b.d; });
-      for (const Candidate& c : candidates) {
-        if (winding.At(c.q) >= inside && accept(c.q)) {
-          best_d = c.d;
-          best = c.q;
-          break;
-        }
-      }
-      centre = best;
-      step = geometry::Scale(step, 1.0 / kSteps);
     }
-    return {best, best_d};
+    // The deepest candidate inside the shape, so the deepest first: the
+    // winding number (the costly test) is then evaluated until one passes,
+    // not for every candidate deeper than the best so far (most of a thick
+    // body's box is inside: one test instead of several).
+    std::stable_sort(candidates.begin(), candidates.end(),
+                     [](const Candidate& a, const Candidate& b) { return a.d > b.d; });
+    for (const Candidate& c : candidates) {
+      if (winding.At(c.q) < inside) continue;
+      if (first_inside) {
+        *first_inside = {c.q, c.d};
+        first_inside = nullptr;
+      }
+      if (accept(c.q)) {
+        *best_d = c.d;
+        *best = c.q;
+        break;
+      }
+    }
   }
 
   // The winding number at the median centre: about 1 for a closed scan, 0.5
@@ -376,27 +417,19 @@ void TrimCappedTips(const WorkingPoints& points, const ReebGraph& reeb, const Me
   std::vector<std::uint32_t>& h = *heir;
   for (std::uint32_t tip : reeb.Nodes()) {
     if (reeb.neighbors(tip).size() != 1 || h[tip] != kNone) continue;
-    // The branch: tip .. its junction (kNone at the end of a path).
-    std::vector<std::uint32_t> chain{tip};
+    // The branch: tip .. before its junction (kNone: a path, to its other end).
+    std::vector<std::uint32_t> chain = reeb.Branch(tip);
     std::uint32_t junction = kNone;
-    for (std::uint32_t prev = kNone, x = tip;;) {
-      std::uint32_t next = kNone;
-      for (std::uint32_t u : reeb.neighbors(x)) {
-        if (u != prev) next = u;
-      }
-      if (next == kNone || h[next] != kNone) break;
-      if (reeb.neighbors(next).size() > 2) {
-        junction = next;
-        break;
-      }
-      chain.push_back(next);
-      prev = x;
-      x = next;
+    if (reeb.neighbors(chain.back()).size() > 2) {
+      junction = chain.back();
+      chain.pop_back();
     }
     const Vec3 end = place[tip].position;
-    // Each trimmed node's heir is the next one inwards.
+    // Each trimmed node's heir is the next one inwards. On a path, trimming
+    // stops where the trimming from its other end did.
     for (std::size_t k = 0; k + 1 < chain.size(); ++k) {
       const std::uint32_t x = chain[k], next = chain[k + 1];
+      if (h[next] != kNone) break;
       if (reeb.members(x).size() < sample_geometry::kCrossSectionSamples) break;
       const Vec3 q = place[x].position;
       const double across = CrossSectionRadius(points, reeb.members(x));

@@ -539,18 +539,7 @@ absl::Status PruneSpurs(const WorkingPoints& points, const SpurOptions& options,
     std::vector<Spur> spurs;
     for (std::uint32_t t : r.Nodes()) {
       if (r.neighbors(t).size() != 1) continue;
-      std::vector<std::uint32_t> chain{t};
-      for (std::uint32_t prev = kNone, x = t;;) {
-        if (x != t && r.neighbors(x).size() != 2) break;
-        std::uint32_t next = kNone;
-        for (std::uint32_t u : r.neighbors(x)) {
-          if (u != prev) next = u;
-        }
-        if (next == kNone) break;
-        prev = x;
-        x = next;
-        chain.push_back(x);
-      }
+      std::vector<std::uint32_t> chain = r.Branch(t);
       const std::uint32_t j = chain.back();
       if (r.neighbors(j).size() < 3) continue;  // a path, not a branch
       const std::vector<std::uint32_t>& tip = r.members(t);

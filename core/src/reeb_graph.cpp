@@ -108,6 +108,22 @@ std::vector<std::uint32_t> ReebGraph::Nodes() const {
   return out;
 }
 
+std::vector<std::uint32_t> ReebGraph::Branch(std::uint32_t tip) const {
+  std::vector<std::uint32_t> chain{tip};
+  for (std::uint32_t prev = kNone, x = tip;;) {
+    if (x != tip && adj_[x].size() != 2) break;
+    std::uint32_t next = kNone;
+    for (std::uint32_t u : adj_[x]) {
+      if (u != prev) next = u;
+    }
+    if (next == kNone) break;
+    prev = x;
+    x = next;
+    chain.push_back(x);
+  }
+  return chain;
+}
+
 std::vector<ReebGraph::Loop> ReebGraph::FindLoops() const {
   std::vector<std::uint32_t> order = Nodes();
   auto key = [&](std::uint32_t v) { return std::make_pair(level_[v], v); };

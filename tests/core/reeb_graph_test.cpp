@@ -305,6 +305,25 @@ TEST(ReebGraphOps, FindLoopsPairsNeighboursConnectedBelowTheTop) {
   EXPECT_EQ(path[1], e);
 }
 
+TEST(ReebGraphOps, BranchRunsFromATipToTheFirstNodeOfAnotherDegree) {
+  // A Y: tips a, b, c; a - a1 - a2 - j, b - j, j - c1 - c.
+  ReebGraph r;
+  const std::uint32_t a = r.AddNode({0}, 0), a1 = r.AddNode({1}, 1), a2 = r.AddNode({2}, 2),
+                      j = r.AddNode({3}, 3), b = r.AddNode({4}, 2), c1 = r.AddNode({5}, 4),
+                      c = r.AddNode({6}, 5);
+  for (auto [x, y] : {std::pair{a, a1}, {a1, a2}, {a2, j}, {b, j}, {j, c1}, {c1, c}}) r.AddEdge(x, y);
+  EXPECT_EQ(r.Branch(a), (std::vector<std::uint32_t>{a, a1, a2, j}));
+  EXPECT_EQ(r.Branch(b), (std::vector<std::uint32_t>{b, j}));
+  EXPECT_EQ(r.Branch(c), (std::vector<std::uint32_t>{c, c1, j}));
+  // A path: from either end to the other.
+  ReebGraph p;
+  const std::uint32_t x = p.AddNode({0}, 0), y = p.AddNode({1}, 1), z = p.AddNode({2}, 2);
+  p.AddEdge(x, y);
+  p.AddEdge(y, z);
+  EXPECT_EQ(p.Branch(x), (std::vector<std::uint32_t>{x, y, z}));
+  EXPECT_EQ(p.Branch(z), (std::vector<std::uint32_t>{z, y, x}));
+}
+
 // A diamond b(0) - l1(1) - l2(2) - t(3) - r2(2) - r1(1) - b, with a shortcut
 // m(1) joining l2 and r2.
 struct Diamond {

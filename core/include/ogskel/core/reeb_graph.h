@@ -64,6 +64,10 @@ class ReebGraph {
   const std::vector<std::uint32_t>& neighbors(std::uint32_t v) const { return adj_[v]; }
   std::int64_t level(std::uint32_t v) const { return level_[v]; }
   std::vector<std::uint32_t> Nodes() const;  // alive ids, ascending
+  // From `tip` (a node of degree 1): the tip, the nodes of degree 2 after it
+  // and the first node of another degree (a junction, or the other end of a
+  // path), in that order.
+  std::vector<std::uint32_t> Branch(std::uint32_t tip) const;
 
   // A loop (independent cycle) found by the upward sweep: `top` is its highest
   // node, `a` and `b` two of top's lower neighbours that were already
