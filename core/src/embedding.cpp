@@ -8,6 +8,7 @@
 #include "geometry.h"
 #include "kd_tree.h"
 #include "sample_geometry.h"
+#include "surface_sides.h"
 #include "winding.h"
 
 namespace ogskel {
@@ -65,12 +66,11 @@ class MedialPlacer {
 
   // `centres`: the nodes' centroids, inside the shape: the median winding
   // number there says how closed the scan is.
-  // `inward`: the samples' inward normals, or null or empty to compute them
-  // from `reeb` on the first search.
+  // `sides`: the run's inward normals and winding number, or null to
+  // compute them from `reeb` on the first search.
   MedialPlacer(const WorkingPoints& points, const NeighborGraph& graph, const ReebGraph& reeb,
-               std::vector<Vec3> centres, const std::vector<Vec3>* inward)
-      : points_(points), graph_(graph), reeb_(reeb), centres_(std::move(centres)),
-        given_inward_(inward && !inward->empty() ? inward : nullptr),
+               std::vector<Vec3> centres, SurfaceSides* sides)
+      : points_(points), graph_(graph), reeb_(reeb), centres_(std::move(centres)), sides_(sides),
         kept_(KeptSamples(graph)), surface_(Positions(points, kept_)), tree_(surface_) {}
 
   // A 5 x 5 x 5 grid over the box, then a 3 x 3 x 3 one around its best point
@@ -291,20 +291,19 @@ class MedialPlacer {
   // The winding number at the median centre: about 1 for a closed scan, 0.5
   // for a one-sided one (clamped to 0.25 .. 1); "inside" is relative to it.
   double MedianWinding() const {
-    Winding();
-    return median_;
-  }
-  // The winding number is built on the first search (most runs on tubular
-  // shapes need few): inward normals, then the median at the centres.
-  const WindingNumber& Winding() const {
-    if (!winding_) {
-      if (!given_inward_) inward_ = InwardNormals(points_, graph_, reeb_);
-      winding_.emplace(points_, graph_, given_inward_ ? *given_inward_ : inward_);
+    if (!median_) {
+      const WindingNumber& winding = Winding();
       std::vector<double> w;
-      for (const Vec3& c : centres_) w.push_back(winding_->At(c));
+      for (const Vec3& c : centres_) w.push_back(winding.At(c));
       median_ = ClampedMedian(std::move(w));
     }
-    return *winding_;
+    return *median_;
+  }
+  // The winding number is taken or built on the first search (most runs on
+  // tubular shapes need few).
+  const WindingNumber& Winding() const {
+    if (!sides_) sides_ = &own_sides_.emplace(points_, graph_);
+    return sides_->Winding(reeb_);
   }
 
   static std::vector<std::uint32_t> KeptSamples(const NeighborGraph& graph) {
@@ -324,13 +323,12 @@ class MedialPlacer {
   const NeighborGraph& graph_;
   const ReebGraph& reeb_;
   std::vector<Vec3> centres_;
-  const std::vector<Vec3>* given_inward_;  // or null: inward_ is computed
+  mutable SurfaceSides* sides_;  // the run's, or own_sides_ once needed
+  mutable std::optional<SurfaceSides> own_sides_;
   std::vector<std::uint32_t> kept_;  // non-stray samples, the tree's points
   std::vector<KdTree::Point> surface_;
   KdTree tree_;
-  mutable std::vector<Vec3> inward_;
-  mutable std::optional<WindingNumber> winding_;
-  mutable double median_ = 0;  // winding number at the median centre
+  mutable std::optional<double> median_;  // winding number at the median centre
 };
 
 // Beyond the paper: an edge whose straight segment leaves the shape (between
@@ -450,7 +448,7 @@ absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree
                                         const WorkingPoints& points, const NeighborGraph& graph,
                                         const ReebGraph& reeb, const EmbeddingOptions& options,
                                         bool compute_labels, RunControl* control,
-                                        const std::vector<Vec3>* inward) {
+                                        SurfaceSides* sides) {
   Skeleton sk;
   const std::vector<std::uint32_t> nodes = reeb.Nodes();
   // Each Reeb node's place: the centroid of its samples, with the spread
@@ -465,7 +463,7 @@ absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree
   if (options.medial_nodes && !nodes.empty()) {
     std::vector<Vec3> centres;
     for (std::uint32_t v : nodes) centres.push_back(place[v].position);
-    medial.emplace(points, graph, reeb, centres, inward);
+    medial.emplace(points, graph, reeb, centres, sides);
     for (std::uint32_t v : nodes) medial->Place(reeb.members(v), &place[v].position, &place[v].radius);
   }
   // Trimmed tip nodes hand their samples and weight to the next node inwards.

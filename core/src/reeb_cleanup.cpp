@@ -7,6 +7,7 @@
 #include <queue>
 #include <tuple>
 #include <numbers>
+#include <optional>
 #include <set>
 
 #include "absl/status/status.h"
@@ -14,6 +15,7 @@
 #include "kd_tree.h"
 #include "union_find.h"
 #include "sample_geometry.h"
+#include "surface_sides.h"
 #include "winding.h"
 
 namespace ogskel {
@@ -310,13 +312,13 @@ double Facing(const std::vector<Vec3>& inward, const std::vector<std::uint32_t>&
 
 absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& graph,
                            const LoopOptions& options, ReebGraph* reeb, RunControl* control,
-                           std::vector<Vec3>* shared_inward) {
+                           SurfaceSides* sides) {
   ReebGraph& r = *reeb;
   if (r.FindLoops().empty()) return absl::OkStatus();
-  std::vector<Vec3> own;
-  std::vector<Vec3>& inward = shared_inward ? *shared_inward : own;
-  if (inward.empty()) inward = InwardNormals(points, graph, r);
-  const WindingNumber winding(points, graph, inward);
+  std::optional<SurfaceSides> own;
+  if (!sides) sides = &own.emplace(points, graph);
+  const std::vector<Vec3>& inward = sides->Inward(r);
+  const WindingNumber& winding = sides->Winding(r);
   // How closed the scan is: the median winding number at piece centroids
   // (inside the shape) is about 1 for a closed scan and 0.5 for a one-sided
   // one; "inside" is judged relative to it.

@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "ogskel/core/reduction.h"
 #include "ogskel/core/skeleton_spurs.h"
+#include "surface_sides.h"
 
 namespace ogskel {
 namespace {
@@ -94,11 +95,12 @@ absl::StatusOr<Skeleton> RunReeb(PointCloudView cloud, const SkeletonizeOptions&
   if (!reeb.ok()) return reeb.status();
   if (control) control->Report(Phase::kReduce, 0.3);
   if (absl::Status s = SplitKisses(*points, *graph, options.kisses, &*reeb, control); !s.ok()) return s;
-  // Inward normals: computed by SimplifyLoops when the graph has loops, and
-  // then taken by the embedding as they are (computing them again on the
-  // cleaned-up graph cost about 5 % of the run on the 1M dragon).
-  std::vector<std::array<double, 3>> inward;
-  if (absl::Status s = SimplifyLoops(*points, *graph, options.loops, &*reeb, control, &inward); !s.ok()) return s;
+  // Inward normals and the winding number: computed by SimplifyLoops when the
+  // graph has loops, and then taken by the embedding as they are (computing
+  // the normals again on the cleaned-up graph cost about 5 % of the run on
+  // the 1M dragon, building the winding number again about 2 %).
+  SurfaceSides sides(*points, *graph);
+  if (absl::Status s = SimplifyLoops(*points, *graph, options.loops, &*reeb, control, &sides); !s.ok()) return s;
   if (absl::Status s = BridgeGaps(*points, *graph, options.bridges, &*reeb, control); !s.ok()) return s;
   if (absl::Status s = PruneSpurs(*points, options.spurs, &*reeb, control); !s.ok()) return s;
   stats.reduced_vertices = reeb->Nodes().size();
@@ -109,7 +111,7 @@ absl::StatusOr<Skeleton> RunReeb(PointCloudView cloud, const SkeletonizeOptions&
 
   t = Clock::now();
   auto skeleton = EmbedReebGraph(cloud, *tree, *points, *graph, *reeb, options.embedding,
-                                 options.compute_labels, control, &inward);
+                                 options.compute_labels, control, &sides);
   if (skeleton.ok()) PruneSkeletonSpurs(options.spurs, &*skeleton);
   stats.seconds_refine = SecondsSince(t);
   return skeleton;

@@ -18,6 +18,7 @@
 #include "ogskel/core/reeb_cleanup.h"
 #include "ogskel/synthetic/shapes.h"
 #include "stage_util.h"
+#include "surface_sides.h"  // private (core/src): the sides a run shares between stages
 #include "test_clouds.h"
 
 namespace ogskel {
@@ -323,13 +324,13 @@ struct ElbowCase : SampledSurface {
     reeb.AddEdge(x, y);
   }
 
-  // The largest AxisDistance along the skeleton's edges. `inward`: passed to
+  // The largest AxisDistance along the skeleton's edges. `sides`: passed to
   // EmbedReebGraph.
-  double WorstEdgeDistance(bool bend, const std::vector<Vec3>* inward = nullptr) const {
+  double WorstEdgeDistance(bool bend, SurfaceSides* sides = nullptr) const {
     EmbeddingOptions o;
     o.boundary_nodes = false;  // the chord itself
     o.bend_edges = bend;
-    auto sk = EmbedReebGraph(View(cloud), order, points, graph, reeb, o, false, nullptr, inward);
+    auto sk = EmbedReebGraph(View(cloud), order, points, graph, reeb, o, false, nullptr, sides);
     EXPECT_TRUE(sk.ok()) << sk.status();
     if (!sk.ok()) return 1e9;
     double worst = 0;
@@ -371,16 +372,20 @@ TEST(EmbedReebGraph, TakesTheInwardNormalsItIsGiven) {
   const ElbowCase c(false);
   const double own = c.WorstEdgeDistance(true);
   ASSERT_LT(own, 1.0);
-  // The normals it computes itself (SimplifyLoops hands them over), or an
-  // empty vector (computed here): the same skeleton.
+  // The normals it computes itself (SimplifyLoops hands them over), or
+  // sides with nothing computed yet (computed here, and kept there): the
+  // same skeleton.
   const std::vector<Vec3> inward = InwardNormals(c.points, c.graph, c.reeb);
-  EXPECT_EQ(c.WorstEdgeDistance(true, &inward), own);
-  const std::vector<Vec3> none;
+  SurfaceSides given(c.points, c.graph, inward);
+  EXPECT_EQ(c.WorstEdgeDistance(true, &given), own);
+  SurfaceSides none(c.points, c.graph);
   EXPECT_EQ(c.WorstEdgeDistance(true, &none), own);
+  EXPECT_TRUE(none.has_inward());
   // Normals turned outwards: nothing is inside, so the chord is not bent.
   std::vector<Vec3> outward = inward;
   for (Vec3& n : outward) n = {-n[0], -n[1], -n[2]};
-  EXPECT_GT(c.WorstEdgeDistance(true, &outward), 1.2);
+  SurfaceSides outwards(c.points, c.graph, outward);
+  EXPECT_GT(c.WorstEdgeDistance(true, &outwards), 1.2);
 }
 
 // A tube of radius 1 along x, from a flat end (a disc at x = 0) to a

@@ -18,6 +18,7 @@
 
 #include "gtest/gtest.h"
 #include "stage_util.h"
+#include "surface_sides.h"
 
 namespace ogskel {
 namespace {
@@ -429,10 +430,12 @@ TEST(SimplifyLoops, SharesTheInwardNormalsItComputes) {
   SlitTube c([](double t) { return Slit(t, 7); });
   LoopOptions winding_only;
   winding_only.min_width = 0;
-  std::vector<std::array<double, 3>> inward;
-  ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, winding_only, &c.h.reeb, nullptr, &inward).ok());
+  SurfaceSides sides(c.h.points, c.h.graph);
+  ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, winding_only, &c.h.reeb, nullptr, &sides).ok());
   EXPECT_TRUE(c.h.reeb.FindLoops().empty());
   // One normal per sample, pointing at the tube's axis (y = z = 0).
+  ASSERT_TRUE(sides.has_inward());
+  std::vector<std::array<double, 3>> inward = sides.Inward(c.h.reeb);
   ASSERT_EQ(inward.size(), c.h.points.size());
   std::size_t towards = 0;
   for (std::size_t s = 0; s < inward.size(); ++s) {
@@ -441,14 +444,15 @@ TEST(SimplifyLoops, SharesTheInwardNormalsItComputes) {
   }
   EXPECT_GE(towards, inward.size() * 95 / 100);
   // Without loops there is nothing to judge, and nothing is computed.
-  std::vector<std::array<double, 3>> none;
+  SurfaceSides none(c.h.points, c.h.graph);
   ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, winding_only, &c.h.reeb, nullptr, &none).ok());
-  EXPECT_TRUE(none.empty());
+  EXPECT_FALSE(none.has_inward());
   // Normals handed in are used as they are: turned outwards, the hole's
   // segment is outside, and the loop is kept.
   SlitTube d([](double t) { return Slit(t, 7); });
   for (auto& n : inward) n = {-n[0], -n[1], -n[2]};
-  ASSERT_TRUE(SimplifyLoops(d.h.points, d.h.graph, winding_only, &d.h.reeb, nullptr, &inward).ok());
+  SurfaceSides outwards(d.h.points, d.h.graph, inward);
+  ASSERT_TRUE(SimplifyLoops(d.h.points, d.h.graph, winding_only, &d.h.reeb, nullptr, &outwards).ok());
   EXPECT_EQ(d.h.reeb.FindLoops().size(), 1u);
 }
 

@@ -18,6 +18,8 @@
 
 namespace ogskel {
 
+class SurfaceSides;  // reeb_cleanup.h
+
 struct EmbeddingOptions {
   // Beyond the paper: between two nodes, a node at the centroid of the samples
   // where their pieces meet. The centroids of two large neighbouring pieces
@@ -55,13 +57,14 @@ struct EmbeddingOptions {
 // of its samples (paper Eq. 3), radius = Spread of its samples; with
 // labels, point_labels[i] = the node whose samples (or absorbed samples)
 // include point i's sample, kNoNode for stray points and dropped components.
-// `inward`: the samples' inward normals if already computed (SimplifyLoops
-// stores them); null or empty: computed here from `reeb` when needed.
+// `sides`: the run's inward normals and winding number, as far as an earlier
+// stage (SimplifyLoops) computed them; null: computed here from `reeb` when
+// needed.
 absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree,
                                         const WorkingPoints& points, const NeighborGraph& graph,
                                         const ReebGraph& reeb, const EmbeddingOptions& options,
                                         bool compute_labels, RunControl* control,
-                                        const std::vector<std::array<double, 3>>* inward = nullptr);
+                                        SurfaceSides* sides = nullptr);
 
 // EmbedReducedGraph (the paper's path): one node per reduced vertex at its
 // weighted centroid (Eq. 3), radius = CellMoments::SpreadAcross, labels by

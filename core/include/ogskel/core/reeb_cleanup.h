@@ -19,6 +19,10 @@
 
 namespace ogskel {
 
+// Which side of the scanned surface is inside, shared by the stages of one
+// run (private to the core: Skeletonize makes one).
+class SurfaceSides;
+
 // Two tubes touching side by side (the knees of a standing animal) join in the
 // scan although the shape has no loop there. The loop then closes through a
 // short chain of pieces that hold both tubes' cross-sections, pinched where
@@ -75,13 +79,12 @@ struct LoopOptions {
   // rings: 0). Valid: 0 .. 1; 1 turns the test off.
   double facing_arcs = 0.25;
 };
-// `inward`, when given: empty, the samples' inward normals are stored there
-// when the pass computes them (only when the graph has a loop), so that the
-// embedding (EmbedReebGraph) takes them instead of computing them again;
-// filled, they are used as they are.
+// `sides`: the run's inward normals and winding number (Skeletonize's,
+// shared with EmbedReebGraph), computed there on first use (only when the
+// graph has a loop); null: computed for this pass alone.
 absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& graph,
                            const LoopOptions& options, ReebGraph* reeb, RunControl* control,
-                           std::vector<std::array<double, 3>>* inward = nullptr);
+                           SurfaceSides* sides = nullptr);
 
 // A hole in the scan that cuts a limb all the way round, or a gap of missing
 // data, leaves a piece of the shape as its own component. BridgeGaps joins
