@@ -71,7 +71,7 @@ class MedialPlacer {
   MedialPlacer(const WorkingPoints& points, const NeighborGraph& graph, const ReebGraph& reeb,
                std::vector<Vec3> centres, SurfaceSides* sides)
       : points_(points), graph_(graph), reeb_(reeb), centres_(std::move(centres)), sides_(sides),
-        kept_(KeptSamples(graph)), surface_(Positions(points, kept_)), tree_(surface_) {}
+        kept_(KeptSamples(graph)), tree_(Positions(points, kept_)) {}
 
   // A 5 x 5 x 5 grid over the box, then a 3 x 3 x 3 one around its best point
   // at a fifth of the step; the radius becomes the distance from there to the
@@ -326,7 +326,6 @@ class MedialPlacer {
   mutable SurfaceSides* sides_;  // the run's, or own_sides_ once needed
   mutable std::optional<SurfaceSides> own_sides_;
   std::vector<std::uint32_t> kept_;  // non-stray samples, the tree's points
-  std::vector<KdTree::Point> surface_;
   KdTree tree_;
   mutable std::optional<double> median_;  // winding number at the median centre
 };

@@ -19,23 +19,32 @@ double Distance2(const KdTree::Point& a, const KdTree::Point& b) {
 
 }  // namespace
 
-KdTree::KdTree(const std::vector<Point>& points) : points_(points), order_(points.size()) {
-  for (std::uint32_t i = 0; i < order_.size(); ++i) order_[i] = i;
+KdTree::KdTree(const std::vector<Point>& points) {
+  // The build partitions copies of the points with their indices, not
+  // indices into the points: each comparison then reads the element it
+  // moves instead of a point anywhere in memory (the 1M dragon's tree of
+  // 38,732 samples: 6.0 -> 5.0 ms). The tree is the same either way.
+  std::vector<Entry> entries(points.size());
+  for (std::uint32_t i = 0; i < entries.size(); ++i) entries[i] = {points[i], i};
   nodes_.reserve(2 * (points.size() / kLeafSize + 1));
-  if (!points.empty()) Build(0, static_cast<std::uint32_t>(points.size()));
+  if (!points.empty()) Build(entries, 0, static_cast<std::uint32_t>(points.size()));
+  order_.resize(points.size());
   ordered_.resize(points.size());
-  for (std::size_t t = 0; t < points.size(); ++t) ordered_[t] = points[order_[t]];
+  for (std::size_t t = 0; t < points.size(); ++t) {
+    order_[t] = entries[t].index;
+    ordered_[t] = entries[t].p;
+  }
 }
 
-std::uint32_t KdTree::Build(std::uint32_t begin, std::uint32_t end) {
+std::uint32_t KdTree::Build(std::vector<Entry>& entries, std::uint32_t begin, std::uint32_t end) {
   const std::uint32_t id = static_cast<std::uint32_t>(nodes_.size());
   nodes_.push_back({});
   Node node;
   node.begin = begin;
   node.end = end;
-  node.lo = node.hi = points_[order_[begin]];
+  node.lo = node.hi = entries[begin].p;
   for (std::uint32_t k = begin + 1; k < end; ++k) {
-    const Point& p = points_[order_[k]];
+    const Point& p = entries[k].p;
     for (int a = 0; a < 3; ++a) {
       node.lo[a] = std::min(node.lo[a], p[a]);
       node.hi[a] = std::max(node.hi[a], p[a]);
@@ -49,15 +58,15 @@ std::uint32_t KdTree::Build(std::uint32_t begin, std::uint32_t end) {
     if (node.hi[axis] > node.lo[axis]) {
       const std::uint32_t mid = begin + (end - begin) / 2;
       // Ties by index keep the build independent of the standard library.
-      std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
-                       [&](std::uint32_t x, std::uint32_t y) {
-                         const double px = points_[x][axis], py = points_[y][axis];
-                         return px < py || (px == py && x < y);
+      std::nth_element(entries.begin() + begin, entries.begin() + mid, entries.begin() + end,
+                       [&](const Entry& x, const Entry& y) {
+                         const double px = x.p[axis], py = y.p[axis];
+                         return px < py || (px == py && x.index < y.index);
                        });
       node.axis = axis;
-      node.split = points_[order_[mid]][axis];
-      node.left = Build(begin, mid);
-      node.right = Build(mid, end);
+      node.split = entries[mid].p[axis];
+      node.left = Build(entries, begin, mid);
+      node.right = Build(entries, mid, end);
     }
   }
   nodes_[id] = node;

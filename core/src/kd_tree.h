@@ -1,5 +1,5 @@
-// Private: a static 3-d tree over points held by the caller, for k-nearest and
-// nearest-point queries (nanoflann-style: the tree stores indices only).
+// Private: a static 3-d tree over a copy of some points, for k-nearest and
+// nearest-point queries.
 #pragma once
 
 #include <array>
@@ -15,7 +15,7 @@ class KdTree {
   // (squared distance, index), sorted by distance then index.
   using Neighbor = std::pair<double, std::uint32_t>;
 
-  // The points must outlive the tree. O(n log n).
+  // The tree keeps its own copy of the points. O(n log n).
   explicit KdTree(const std::vector<Point>& points);
 
   // The k nearest points to q (fewer when there are fewer points), nearest
@@ -40,7 +40,11 @@ class KdTree {
     double split = 0;
     std::array<double, 3> lo, hi;  // bounding box of the range
   };
-  std::uint32_t Build(std::uint32_t begin, std::uint32_t end);
+  struct Entry {  // a point and its index, as the build partitions them
+    Point p;
+    std::uint32_t index;
+  };
+  std::uint32_t Build(std::vector<Entry>& entries, std::uint32_t begin, std::uint32_t end);
   static double BoxDistance2(const Node& node, const Point& q);
   // The depth-first walk every query shares: the leaves whose box lies
   // within sqrt(bound2) of q, the near child first. leaf(node) may lower
@@ -49,9 +53,8 @@ class KdTree {
   template <typename Leaf>
   bool Walk(const Point& q, const double& bound2, Leaf&& leaf) const;
 
-  const std::vector<Point>& points_;
-  std::vector<std::uint32_t> order_;
-  std::vector<Point> ordered_;  // points_[order_[t]], for sequential leaf scans
+  std::vector<std::uint32_t> order_;  // the points' indices in tree order
+  std::vector<Point> ordered_;        // and the points, for sequential leaf scans
   std::vector<Node> nodes_;
 };
 
