@@ -123,19 +123,22 @@ void PointGrid::Around(std::size_t c, Block* block) const {
   b.y = y;
   b.z = z;
   for (int t = 0; t < 27; ++t) std::tie(b.begin[t], b.end[t]) = around_[27 * c + t];
-  b.px.clear();
-  b.py.clear();
-  b.pz.clear();
-  b.id.clear();
+  std::size_t total = 0;
+  for (int t = 0; t < 27; ++t) total += b.end[t] - b.begin[t];
+  b.px.resize(total);
+  b.py.resize(total);
+  b.pz.resize(total);
+  b.id.resize(total);
   // The centre cell first, then shell one from the faces to the corners: a
   // k-nearest scan meets the nearest points early and inserts fewer.
+  std::size_t out = 0;
   for (int s = -1; s < 26; ++s) {
     const int cell = s < 0 ? BlockIndex(0, 0, 0) : BlockIndex(kShellOne[s][0], kShellOne[s][1], kShellOne[s][2]);
-    for (std::uint32_t u = b.begin[cell]; u < b.end[cell]; ++u) {
-      b.px.push_back(ordered_[u][0]);
-      b.py.push_back(ordered_[u][1]);
-      b.pz.push_back(ordered_[u][2]);
-      b.id.push_back(order_[u]);
+    for (std::uint32_t u = b.begin[cell]; u < b.end[cell]; ++u, ++out) {
+      b.px[out] = ordered_[u][0];
+      b.py[out] = ordered_[u][1];
+      b.pz[out] = ordered_[u][2];
+      b.id[out] = order_[u];
     }
   }
 }

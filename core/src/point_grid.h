@@ -5,6 +5,7 @@
 // integer coordinates.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -82,13 +83,23 @@ class PointGrid {
   static constexpr int BlockIndex(int dx, int dy, int dz) { return ((dz + 1) * 3 + dy + 1) * 3 + dx + 1; }
   // The integer coordinates of occupied cell c.
   std::array<std::int64_t, 3> Coordinates(std::size_t c) const;
-  // f(squared distance, id) for each of the block's gathered points.
+  // f(squared distance, id) for each of the block's gathered points, in
+  // their order. The distances are computed a chunk at a time, in a loop of
+  // their own that the compiler vectorises (with f's tests in the same loop
+  // it could not: WithinRadius took about 1.4 x as long on the 1M dragon).
   template <typename F>
   static void ForGathered(const Point& q, const Block& around, F&& f) {
+    constexpr std::size_t kChunk = 64;
+    double d2[kChunk];
     const double *px = around.px.data(), *py = around.py.data(), *pz = around.pz.data();
-    for (std::size_t t = 0; t < around.id.size(); ++t) {
-      const double dx = px[t] - q[0], dy = py[t] - q[1], dz = pz[t] - q[2];
-      f(dx * dx + dy * dy + dz * dz, around.id[t]);
+    const std::size_t size = around.id.size();
+    for (std::size_t begin = 0; begin < size; begin += kChunk) {
+      const std::size_t count = std::min(kChunk, size - begin);
+      for (std::size_t t = 0; t < count; ++t) {
+        const double dx = px[begin + t] - q[0], dy = py[begin + t] - q[1], dz = pz[begin + t] - q[2];
+        d2[t] = dx * dx + dy * dy + dz * dz;
+      }
+      for (std::size_t t = 0; t < count; ++t) f(d2[t], around.id[begin + t]);
     }
   }
 
