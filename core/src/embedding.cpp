@@ -66,11 +66,11 @@ class MedialPlacer {
 
   // `centres`: the nodes' centroids, inside the shape: the median winding
   // number there says how closed the scan is.
-  // `sides`: the run's inward normals and winding number, or null to
-  // compute them from `reeb` on the first search.
+  // `sides`: the run's inward normals and winding number, computed from
+  // `reeb` on the first search when no earlier stage did.
   MedialPlacer(const WorkingPoints& points, const NeighborGraph& graph, const ReebGraph& reeb,
-               std::vector<Vec3> centres, SurfaceSides* sides)
-      : points_(points), graph_(graph), reeb_(reeb), centres_(std::move(centres)), sides_(sides),
+               std::vector<Vec3> centres, SurfaceSides& sides)
+      : points_(points), reeb_(reeb), centres_(std::move(centres)), sides_(sides),
         kept_(KeptSamples(graph)), tree_(Positions(points, kept_)) {}
 
   // A 5 x 5 x 5 grid over the box, then a 3 x 3 x 3 one around its best point
@@ -301,10 +301,7 @@ class MedialPlacer {
   }
   // The winding number is taken or built on the first search (most runs on
   // tubular shapes need few).
-  const WindingNumber& Winding() const {
-    if (!sides_) sides_ = &own_sides_.emplace(points_, graph_);
-    return sides_->Winding(reeb_);
-  }
+  const WindingNumber& Winding() const { return sides_.Winding(reeb_); }
 
   static std::vector<std::uint32_t> KeptSamples(const NeighborGraph& graph) {
     std::vector<std::uint32_t> out;
@@ -320,11 +317,9 @@ class MedialPlacer {
   }
 
   const WorkingPoints& points_;
-  const NeighborGraph& graph_;
   const ReebGraph& reeb_;
   std::vector<Vec3> centres_;
-  mutable SurfaceSides* sides_;  // the run's, or own_sides_ once needed
-  mutable std::optional<SurfaceSides> own_sides_;
+  SurfaceSides& sides_;
   std::vector<std::uint32_t> kept_;  // non-stray samples, the tree's points
   KdTree tree_;
   mutable std::optional<double> median_;  // winding number at the median centre
@@ -458,11 +453,13 @@ absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree
     place[v].position = m.mean;
     place[v].radius = m.count > 0 ? m.SpreadAcross() : 0;
   }
+  std::optional<SurfaceSides> own_sides;  // when the caller has none
   std::optional<MedialPlacer> medial;
   if (options.medial_nodes && !nodes.empty()) {
     std::vector<Vec3> centres;
     for (std::uint32_t v : nodes) centres.push_back(place[v].position);
-    medial.emplace(points, graph, reeb, centres, sides);
+    if (!sides) sides = &own_sides.emplace(points, graph);
+    medial.emplace(points, graph, reeb, centres, *sides);
     for (std::uint32_t v : nodes) medial->Place(reeb.members(v), &place[v].position, &place[v].radius);
   }
   // Trimmed tip nodes hand their samples and weight to the next node inwards.
