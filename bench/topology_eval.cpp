@@ -74,6 +74,7 @@ bool SetOption(ogskel::SkeletonizeOptions& o, const std::string& assignment) {
   OGSKEL_OPTION("bridges.max_gap_radii", bridges.max_gap_radii)
   OGSKEL_OPTION("spurs.min_slabs", spurs.min_slabs)
   OGSKEL_OPTION("spurs.min_reach", spurs.min_reach)
+  OGSKEL_OPTION("spurs.defer_thin_limbs", spurs.defer_thin_limbs)
   OGSKEL_OPTION("embedding.boundary_nodes", embedding.boundary_nodes)
   OGSKEL_OPTION("embedding.bend_edges", embedding.bend_edges)
   OGSKEL_OPTION("embedding.trim_capped_tips", embedding.trim_capped_tips)

@@ -442,7 +442,7 @@ absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree
                                         const WorkingPoints& points, const NeighborGraph& graph,
                                         const ReebGraph& reeb, const EmbeddingOptions& options,
                                         bool compute_labels, RunControl* control,
-                                        SurfaceSides* sides) {
+                                        SurfaceSides* sides, std::vector<std::uint32_t>* node_of_reeb) {
   Skeleton sk;
   const std::vector<std::uint32_t> nodes = reeb.Nodes();
   // Each Reeb node's place: the centroid of its samples, with the spread
@@ -473,9 +473,11 @@ absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree
   }
   std::vector<std::uint32_t> node_of_sample(points.size(), kNone);  // placing samples only
   std::vector<std::uint32_t> label_of_sample(points.size(), kNone);
+  if (node_of_reeb) node_of_reeb->assign(reeb.capacity(), kNone);
   for (std::uint32_t v : nodes) {
     std::uint32_t kept = v;
     while (heir[kept] != kNone) kept = heir[kept];
+    if (node_of_reeb) (*node_of_reeb)[v] = index[kept];
     SkeletonNode& node = sk.nodes[index[kept]];
     for (std::uint32_t s : reeb.members(v)) {
       node.weight += points.weight[s];

@@ -528,15 +528,29 @@ absl::Status BridgeGaps(const WorkingPoints& points, const NeighborGraph& graph,
   return absl::OkStatus();
 }
 
+// SpurOptions::defer_thin_limbs: a junction piece at least this many times
+// the tip's spread (a fist next to its thumb: about 3; a fork of two prongs
+// at a limb's end: about 1).
+constexpr double kThinLimbJunctionSpread = 2.0;
+
 absl::Status PruneSpurs(const WorkingPoints& points, const SpurOptions& options, ReebGraph* reeb,
                         RunControl* control) {
   ReebGraph& r = *reeb;
+  // Deferred branches, removed like pruned ones until the pass ends: their
+  // junction and, tip first, their nodes' samples and levels.
+  struct Deferred {
+    std::uint32_t junction;
+    std::vector<std::vector<std::uint32_t>> members, absorbed;
+    std::vector<std::int64_t> level;
+  };
+  std::vector<Deferred> deferred;
   for (;;) {
     if (control && control->cancelled()) return Cancelled();
     struct Spur {
       double length;
       std::uint32_t tip;
       std::vector<std::uint32_t> chain;  // tip .. junction
+      bool deferred;
     };
     std::vector<Spur> spurs;
     for (std::uint32_t t : r.Nodes()) {
@@ -563,10 +577,12 @@ absl::Status PruneSpurs(const WorkingPoints& points, const SpurOptions& options,
         return tip.size() >= kCrossSectionSamples && reach > junction_radius + Spread(points, tip);
       };
       if ((length < options.min_slabs * r.slab && !short_limb()) || reach < options.min_reach * junction_radius) {
-        spurs.push_back({length, t, std::move(chain)});
+        // SpurOptions::defer_thin_limbs.
+        const bool thin_limb = options.defer_thin_limbs && tip.size() >= kCrossSectionSamples &&
+                               r.level(t) != 0 && junction_radius >= kThinLimbJunctionSpread * Spread(points, tip);
+        spurs.push_back({length, t, std::move(chain), thin_limb});
       }
     }
-    if (spurs.empty()) return absl::OkStatus();
     std::sort(spurs.begin(), spurs.end(),
               [](const Spur& x, const Spur& y) { return std::tie(x.length, x.tip) < std::tie(y.length, y.tip); });
     std::set<std::uint32_t> used;
@@ -575,11 +591,43 @@ absl::Status PruneSpurs(const WorkingPoints& points, const SpurOptions& options,
       const std::uint32_t j = s.chain.back();
       if (used.count(j) || r.neighbors(j).size() < 3) continue;
       used.insert(j);
+      if (s.deferred) {
+        Deferred d{j, {}, {}, {}};
+        for (std::size_t k = 0; k + 1 < s.chain.size(); ++k) {
+          d.members.push_back(r.members(s.chain[k]));
+          d.absorbed.push_back(r.absorbed(s.chain[k]));
+          d.level.push_back(r.level(s.chain[k]));
+        }
+        deferred.push_back(std::move(d));
+      }
       for (std::size_t k = 0; k + 1 < s.chain.size(); ++k) r.Remove(s.chain[k], j);
       pruned = true;
     }
-    if (!pruned) return absl::OkStatus();
+    if (!pruned) break;
   }
+  // Deferred branches come back, tip first, on the junction that absorbed
+  // them (unless a later branch took the junction with it).
+  for (Deferred& d : deferred) {
+    if (!r.alive(d.junction)) continue;
+    std::vector<std::uint32_t> samples;
+    for (std::size_t k = 0; k < d.members.size(); ++k) {
+      samples.insert(samples.end(), d.members[k].begin(), d.members[k].end());
+      samples.insert(samples.end(), d.absorbed[k].begin(), d.absorbed[k].end());
+    }
+    r.Unabsorb(d.junction, samples);
+    std::uint32_t prev = kNone;
+    for (std::size_t k = 0; k < d.members.size(); ++k) {
+      const std::uint32_t id = r.AddNode(std::move(d.members[k]), d.level[k], std::move(d.absorbed[k]));
+      if (prev == kNone) {
+        r.deferred_tips.push_back(id);
+      } else {
+        r.AddEdge(prev, id);
+      }
+      prev = id;
+    }
+    r.AddEdge(prev, d.junction);
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace ogskel

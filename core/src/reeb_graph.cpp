@@ -56,9 +56,10 @@ bool Dijkstra(const NeighborGraph& g, std::uint32_t source, std::vector<double>&
 
 }  // namespace
 
-std::uint32_t ReebGraph::AddNode(std::vector<std::uint32_t> members, std::int64_t level) {
+std::uint32_t ReebGraph::AddNode(std::vector<std::uint32_t> members, std::int64_t level,
+                                 std::vector<std::uint32_t> absorbed) {
   members_.push_back(std::move(members));
-  absorbed_.emplace_back();
+  absorbed_.push_back(std::move(absorbed));
   adj_.emplace_back();
   level_.push_back(level);
   alive_.push_back(1);
@@ -98,6 +99,15 @@ void ReebGraph::Remove(std::uint32_t v, std::uint32_t heir) {
   members_[v].clear();
   absorbed_[v].clear();
   alive_[v] = 0;
+}
+
+void ReebGraph::Unabsorb(std::uint32_t v, const std::vector<std::uint32_t>& samples) {
+  std::vector<std::uint32_t> gone = samples;
+  std::sort(gone.begin(), gone.end());
+  auto& a = absorbed_[v];
+  a.erase(std::remove_if(a.begin(), a.end(),
+                         [&](std::uint32_t s) { return std::binary_search(gone.begin(), gone.end(), s); }),
+          a.end());
 }
 
 std::vector<std::uint32_t> ReebGraph::Nodes() const {

@@ -8,10 +8,15 @@
 
 namespace ogskel {
 
-void PruneSkeletonSpurs(const SpurOptions& options, Skeleton* skeleton) {
+void PruneSkeletonSpurs(const SpurOptions& options, Skeleton* skeleton,
+                        const std::vector<std::uint32_t>& deferred_tips) {
   if (options.min_reach <= 0) return;
   Skeleton& sk = *skeleton;
   const std::uint32_t n = static_cast<std::uint32_t>(sk.nodes.size());
+  std::vector<bool> deferred(n, false);
+  for (std::uint32_t t : deferred_tips) {
+    if (t < n) deferred[t] = true;
+  }
   std::vector<std::vector<std::uint32_t>> adj(n);
   for (const auto& [a, b] : sk.edges) {
     adj[a].push_back(b);
@@ -39,7 +44,16 @@ void PruneSkeletonSpurs(const SpurOptions& options, Skeleton* skeleton) {
       }
       if (adj[x].size() < 3) continue;  // a path, not a branch
       const double reach = geometry::Distance(sk.nodes[t].position, sk.nodes[x].position);
-      if (reach < options.min_reach * sk.nodes[x].radius) spurs.push_back({reach, t, std::move(chain), x});
+      const double ball = options.min_reach * sk.nodes[x].radius;
+      bool spur = reach < ball;
+      if (deferred[t] && !spur) {
+        std::vector<double> radii;
+        for (std::uint32_t c : chain) radii.push_back(sk.nodes[c].radius);
+        std::nth_element(radii.begin(), radii.begin() + radii.size() / 2, radii.end());
+        const double width = 2 * radii[radii.size() / 2];
+        spur = reach < ball + sk.nodes[t].radius || reach - ball < width;
+      }
+      if (spur) spurs.push_back({reach, t, std::move(chain), x});
     }
     if (spurs.empty()) break;
     std::sort(spurs.begin(), spurs.end(),

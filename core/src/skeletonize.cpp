@@ -110,9 +110,16 @@ absl::StatusOr<Skeleton> RunReeb(PointCloudView cloud, const SkeletonizeOptions&
   if (control) control->Report(Phase::kReduce, 1);
 
   t = Clock::now();
+  std::vector<std::uint32_t> node_of_reeb;
   auto skeleton = EmbedReebGraph(cloud, *tree, *points, *graph, *reeb, options.embedding,
-                                 options.compute_labels, control, &sides);
-  if (skeleton.ok()) PruneSkeletonSpurs(options.spurs, &*skeleton);
+                                 options.compute_labels, control, &sides, &node_of_reeb);
+  if (skeleton.ok()) {
+    std::vector<std::uint32_t> deferred_tips;
+    for (std::uint32_t v : reeb->deferred_tips) {
+      if (reeb->alive(v) && node_of_reeb[v] != Skeleton::kNoNode) deferred_tips.push_back(node_of_reeb[v]);
+    }
+    PruneSkeletonSpurs(options.spurs, &*skeleton, deferred_tips);
+  }
   stats.seconds_refine = SecondsSince(t);
   return skeleton;
 }

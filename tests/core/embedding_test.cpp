@@ -422,10 +422,10 @@ struct FlatEndCase : SampledSurface {
     }
   }
 
-  absl::StatusOr<Skeleton> Embed(bool trim) const {
+  absl::StatusOr<Skeleton> Embed(bool trim, std::vector<std::uint32_t>* node_of_reeb = nullptr) const {
     EmbeddingOptions o;
     o.trim_capped_tips = trim;
-    return EmbedReebGraph(View(cloud), order, points, graph, reeb, o, true, nullptr);
+    return EmbedReebGraph(View(cloud), order, points, graph, reeb, o, true, nullptr, nullptr, node_of_reeb);
   }
 
   // The distance from p to the nearest sample.
@@ -476,6 +476,28 @@ TEST(EmbedReebGraph, BranchesEndInsideTheirLimbNotOnItsFlatEnd) {
   EXPECT_EQ(weight, static_cast<double>(c.pos.size()));
   for (std::uint32_t l : sk->point_labels) EXPECT_LT(l, sk->nodes.size());
   EXPECT_LT(sk->nodes.size(), untrimmed->nodes.size());
+}
+
+TEST(EmbedReebGraph, MapsEachReebNodeToTheSkeletonNodeHoldingItsSamples) {
+  // With the flat end's trimmed nodes too: they map to the node inwards
+  // that took their samples, as their points' labels say.
+  const FlatEndCase c;
+  std::vector<std::uint32_t> node_of_reeb;
+  auto sk = c.Embed(true, &node_of_reeb);
+  ASSERT_TRUE(sk.ok()) << sk.status();
+  ASSERT_EQ(node_of_reeb.size(), c.reeb.capacity());
+  std::set<std::uint32_t> used;
+  for (std::uint32_t v : c.reeb.Nodes()) {
+    ASSERT_LT(node_of_reeb[v], sk->nodes.size()) << "Reeb node " << v;
+    used.insert(node_of_reeb[v]);
+    for (std::uint32_t s : c.reeb.members(v)) {
+      for (std::uint32_t k = c.points.first[s]; k < c.points.first[s + 1]; ++k) {
+        EXPECT_EQ(sk->point_labels[c.order.sorted_points[k]], node_of_reeb[v]) << "Reeb node " << v;
+      }
+    }
+  }
+  // Fewer skeleton nodes than Reeb nodes are used: the trimmed ones share.
+  EXPECT_LT(used.size(), c.reeb.Nodes().size());
 }
 
 TEST(EmbedReducedGraph, NodesAreTheReducedMomentsAndLabelsFollowTheLeaves) {

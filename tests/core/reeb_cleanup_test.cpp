@@ -140,10 +140,18 @@ struct SpurCase {
   }
 };
 
+// The Reeb-level tests alone: the spur below would otherwise be deferred (a
+// cross-section of 16 samples, its junction's spread over twice its own).
+SpurOptions NoDeferral() {
+  SpurOptions o;
+  o.defer_thin_limbs = false;
+  return o;
+}
+
 TEST(PruneSpurs, ShortSpurPrunedLongBranchKept) {
   SpurCase c;
   const std::vector<std::uint32_t> spur_members = c.r.members(c.spur);
-  ASSERT_TRUE(PruneSpurs(c.points, SpurOptions{}, &c.r, nullptr).ok());
+  ASSERT_TRUE(PruneSpurs(c.points, NoDeferral(), &c.r, nullptr).ok());
   EXPECT_FALSE(c.r.alive(c.spur));
   // Its samples are labelled with the junction.
   EXPECT_EQ(c.r.absorbed(c.path[5]), spur_members);
@@ -211,10 +219,99 @@ TEST(PruneSpurs, AOneSlabBranchStandingOutByMoreThanItsRadiusIsALimb) {
     c.points = testing_util::HandPoints(pos);
     const std::uint32_t tip = c.r.AddNode(m, 6);
     c.r.AddEdge(c.path[5], tip);
-    ASSERT_TRUE(PruneSpurs(c.points, SpurOptions{}, &c.r, nullptr).ok());
+    ASSERT_TRUE(PruneSpurs(c.points, NoDeferral(), &c.r, nullptr).ok());
     EXPECT_EQ(c.r.alive(tip), t.kept);
     EXPECT_EQ(c.r.neighbors(c.path[5]).size(), t.kept ? 3u : 2u);
   }
+}
+
+TEST(PruneSpurs, AThinLimbOffAThickJunctionIsDeferredNotPruned) {
+  // The spur of SpurCase fails the Reeb-level tests, but its tip is a
+  // cross-section (16 samples) and the junction's spread (1) is over twice
+  // its own (0.3): it comes back as a node of its own, on the junction, listed
+  // for the skeleton-level test, and its samples are no longer the junction's.
+  SpurCase c;
+  const std::vector<std::uint32_t> spur_members = c.r.members(c.spur);
+  ASSERT_TRUE(PruneSpurs(c.points, SpurOptions{}, &c.r, nullptr).ok());
+  ASSERT_EQ(c.r.deferred_tips.size(), 1u);
+  const std::uint32_t tip = c.r.deferred_tips[0];
+  EXPECT_TRUE(c.r.alive(tip));
+  EXPECT_EQ(c.r.members(tip), spur_members);
+  EXPECT_EQ(c.r.level(tip), 6);
+  EXPECT_EQ(c.r.neighbors(tip), std::vector<std::uint32_t>{c.path[5]});
+  EXPECT_TRUE(c.r.absorbed(c.path[5]).empty());
+  EXPECT_EQ(c.r.Nodes().size(), 17u);
+}
+
+TEST(PruneSpurs, ScrapsForksAndTheSourcesCapAreNotDeferred) {
+  // The same spur with 8 samples (a scrap), with a radius of 0.6 (the
+  // junction's spread is less than twice it: a fork), or at level 0 (the
+  // first piece of the level sets, a cap around the geodesic source) is
+  // pruned. At level 0 it spans 5 slabs, so its tip is moved to y = 0.9,
+  // inside the junction's radius, to fail the reach test instead.
+  struct Tip {
+    int count;
+    double radius, y;
+    std::int64_t level;
+  };
+  for (const Tip& t : {Tip{8, 0.3, 1.15, 6}, Tip{16, 0.6, 1.15, 6}, Tip{16, 0.3, 0.9, 0}}) {
+    SCOPED_TRACE(std::to_string(t.count) + " samples, radius " + std::to_string(t.radius) + ", level " +
+                 std::to_string(t.level));
+    SpurCase c;
+    c.r.Remove(c.spur, ReebGraph::kNone);
+    std::vector<Vec3> pos = c.points.position;
+    std::vector<std::uint32_t> m;
+    for (const Vec3& p : testing_util::RingSamples({5, t.y, 0}, t.radius, t.count, 1)) {
+      m.push_back(static_cast<std::uint32_t>(pos.size()));
+      pos.push_back(p);
+    }
+    c.points = testing_util::HandPoints(pos);
+    const std::uint32_t tip = c.r.AddNode(m, t.level);
+    c.r.AddEdge(c.path[5], tip);
+    ASSERT_TRUE(PruneSpurs(c.points, SpurOptions{}, &c.r, nullptr).ok());
+    EXPECT_FALSE(c.r.alive(tip));
+    EXPECT_TRUE(c.r.deferred_tips.empty());
+    EXPECT_EQ(c.r.absorbed(c.path[5]), m);
+  }
+}
+
+TEST(PruneSpurs, ADeferredBranchCountsAsRemovedForTheOtherDecisions) {
+  // At the path's node P5 a side piece X (level 6) forks into two one-slab
+  // tips at level 7: A (16 samples, deferrable) and B (8, a scrap). A goes
+  // first (same length, lower id) and takes X for this round. Pruned, it
+  // leaves X of degree 2, and B then ends a two-slab branch from P5 reaching
+  // 2 out of P5's radius 1: a limb, kept. Deferring A must not change that:
+  // B stays, and A comes back on X.
+  SpurCase c;
+  c.r.Remove(c.spur, ReebGraph::kNone);
+  for (std::uint32_t v : c.branch) c.r.Remove(v, ReebGraph::kNone);
+  std::vector<Vec3> pos = c.points.position;
+  auto ring = [&](const Vec3& centre, double radius, int count) {
+    std::vector<std::uint32_t> m;
+    for (const Vec3& p : testing_util::RingSamples(centre, radius, count, 1)) {
+      m.push_back(static_cast<std::uint32_t>(pos.size()));
+      pos.push_back(p);
+    }
+    return m;
+  };
+  const std::vector<std::uint32_t> x = ring({5, 1.5, 0}, 0.8, 16), a = ring({4.7, 2.0, 0}, 0.2, 16),
+                                   b = ring({5.3, 2.0, 0}, 0.2, 8);
+  c.points = testing_util::HandPoints(pos);
+  const std::uint32_t vx = c.r.AddNode(x, 6), va = c.r.AddNode(a, 7), vb = c.r.AddNode(b, 7);
+  c.r.AddEdge(c.path[5], vx);
+  c.r.AddEdge(vx, va);
+  c.r.AddEdge(vx, vb);
+  ReebGraph plain = c.r;
+  ASSERT_TRUE(PruneSpurs(c.points, NoDeferral(), &plain, nullptr).ok());
+  EXPECT_FALSE(plain.alive(va));
+  EXPECT_TRUE(plain.alive(vb));
+  EXPECT_TRUE(plain.alive(vx));
+  ASSERT_TRUE(PruneSpurs(c.points, SpurOptions{}, &c.r, nullptr).ok());
+  EXPECT_TRUE(c.r.alive(vb));
+  EXPECT_TRUE(c.r.alive(vx));
+  ASSERT_EQ(c.r.deferred_tips.size(), 1u);
+  EXPECT_EQ(c.r.members(c.r.deferred_tips[0]), a);
+  EXPECT_EQ(c.r.neighbors(vx).size(), 3u);
 }
 
 TEST(PruneSpurs, APathHasNoSpursAndZeroOptionsPruneNothing) {

@@ -78,5 +78,56 @@ TEST(PruneSkeletonSpurs, PathAndDisabledPassAreLeftAlone) {
   EXPECT_EQ(sk.edges.size(), 6u);
 }
 
+// A branch PruneSpurs deferred (SpurOptions::defer_thin_limbs) from the trunk's
+// junction (node 2, radius 1), going down: its tip is node 5 + count - 1.
+// `reach`: the tip's distance from the junction; `radius`: every node's.
+Skeleton TrunkWithBranch(double reach, double radius, int count) {
+  Skeleton sk;
+  for (int i = 0; i < 5; ++i) sk.nodes.push_back(Node(i, 0, 1));
+  sk.edges = {{0, 1}, {1, 2}, {2, 3}, {3, 4}};
+  for (int i = 1; i <= count; ++i) {
+    sk.nodes.push_back(Node(2, -reach * i / count, radius));
+    sk.edges.push_back({i == 1 ? 2u : std::uint32_t(4 + i - 1), std::uint32_t(4 + i)});
+  }
+  return sk;
+}
+
+TEST(PruneSkeletonSpurs, ADeferredBranchStaysOnlyAsALimbLongerThanItIsWide) {
+  struct Case {
+    double reach, radius;
+    bool kept;
+  };
+  // Reach 3, radius 0.3: 2 beyond the junction's ball (radius 1), more than
+  // the tip's radius and than the branch's width 0.6 (a thumb). Reach 1.5,
+  // radius 0.3: 0.5 beyond, more than the radius but less than the width
+  // (the fist's far end). Reach 1.15, radius 0.1: 0.15 beyond, more than the
+  // radius, less than the width 0.2.
+  for (const Case& c : {Case{3, 0.3, true}, Case{1.5, 0.3, false}, Case{1.15, 0.1, false}}) {
+    SCOPED_TRACE("reach " + std::to_string(c.reach) + ", radius " + std::to_string(c.radius));
+    Skeleton sk = TrunkWithBranch(c.reach, c.radius, 3);
+    Skeleton plain = sk;
+    PruneSkeletonSpurs(SpurOptions{}, &sk, {7});
+    EXPECT_EQ(sk.nodes.size(), c.kept ? 8u : 5u);
+    // Not deferred, only the junction's ball counts, and every one of these
+    // tips lies beyond it.
+    PruneSkeletonSpurs(SpurOptions{}, &plain);
+    EXPECT_EQ(plain.nodes.size(), 8u);
+  }
+}
+
+TEST(PruneSkeletonSpurs, ADeferredTipMustReachPastTheBallByItsOwnRadius) {
+  // A wide tip (radius 0.6) 1.5 from the junction: beyond the ball (1) by
+  // 0.5, less than its own radius. Its chain is thin (0.1), so the width
+  // test alone would keep it.
+  Skeleton sk = TrunkWithBranch(1.5, 0.1, 3);
+  sk.nodes[7].radius = 0.6;
+  Skeleton thin_tip = sk;
+  thin_tip.nodes[7].radius = 0.1;
+  PruneSkeletonSpurs(SpurOptions{}, &sk, {7});
+  EXPECT_EQ(sk.nodes.size(), 5u);
+  PruneSkeletonSpurs(SpurOptions{}, &thin_tip, {7});
+  EXPECT_EQ(thin_tip.nodes.size(), 8u);
+}
+
 }  // namespace
 }  // namespace ogskel

@@ -83,6 +83,8 @@ const std::vector<OptionInfo>& OptionTable() {
        "remove branches spanning fewer slabs"},
       {"spurs.min_reach", "spurs_min_reach", OptionType::kDouble, OGSKEL_OPTION_FIELD(spurs.min_reach),
        "remove branches whose tip lies within this many junction radii"},
+      {"spurs.defer_thin_limbs", "spurs_defer_thin_limbs", OptionType::kBool,
+       OGSKEL_OPTION_FIELD(spurs.defer_thin_limbs), "judge short limbs off thick junctions on the skeleton"},
       {"embedding.boundary_nodes", "embedding_boundary_nodes", OptionType::kBool,
        OGSKEL_OPTION_FIELD(embedding.boundary_nodes), "a node where two pieces meet, on every edge"},
       {"embedding.medial_nodes", "embedding_medial_nodes", OptionType::kBool,

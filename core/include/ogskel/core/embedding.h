@@ -59,12 +59,15 @@ struct EmbeddingOptions {
 // include point i's sample, kNoNode for stray points and dropped components.
 // `sides`: the run's inward normals and winding number, as far as an earlier
 // stage (SimplifyLoops) computed them; null: computed here from `reeb` when
-// needed.
+// needed. `node_of_reeb` (or null): per Reeb node id, the skeleton node that
+// holds its samples (for a trimmed tip, the node inwards that took them),
+// Skeleton::kNoNode for removed ids.
 absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree,
                                         const WorkingPoints& points, const NeighborGraph& graph,
                                         const ReebGraph& reeb, const EmbeddingOptions& options,
                                         bool compute_labels, RunControl* control,
-                                        SurfaceSides* sides = nullptr);
+                                        SurfaceSides* sides = nullptr,
+                                        std::vector<std::uint32_t>* node_of_reeb = nullptr);
 
 // EmbedReducedGraph (the paper's path): one node per reduced vertex at its
 // weighted centroid (Eq. 3), radius = CellMoments::SpreadAcross, labels by

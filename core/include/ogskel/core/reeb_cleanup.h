@@ -116,6 +116,19 @@ struct SpurOptions {
   double min_slabs = 2.0;
   // Valid: 0 .. 100.
   double min_reach = 1.0;
+  // Beyond the paper: a branch these tests would prune is left for the
+  // skeleton-level test instead when it may be a thin limb off a thick body:
+  // its tip is a cross-section (16 samples or more), the junction piece's
+  // spread is at least twice the tip's, and the tip is not its component's
+  // first piece (the cap around the geodesic source, which starts every
+  // level set). There the junction piece's spread overstates how far the
+  // junction reaches (a fist's cross-section next to its thumb), while the
+  // skeleton's inscribed radius does not. PruneSpurs counts the branch as
+  // removed for its other decisions, then puts it back and lists its tip in
+  // ReebGraph::deferred_tips; PruneSkeletonSpurs keeps it only when it
+  // stands out of the junction's ball by its own radius and by its own width.
+  // Valid: true / false.
+  bool defer_thin_limbs = true;
 };
 absl::Status PruneSpurs(const WorkingPoints& points, const SpurOptions& options, ReebGraph* reeb,
                         RunControl* control);

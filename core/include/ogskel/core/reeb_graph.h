@@ -48,7 +48,9 @@ class ReebGraph {
  public:
   ReebGraph() = default;
 
-  std::uint32_t AddNode(std::vector<std::uint32_t> members, std::int64_t level);
+  // `absorbed`: samples the node labels without placing it (see absorbed()).
+  std::uint32_t AddNode(std::vector<std::uint32_t> members, std::int64_t level,
+                        std::vector<std::uint32_t> absorbed = {});
   void AddEdge(std::uint32_t a, std::uint32_t b);
   void RemoveEdge(std::uint32_t a, std::uint32_t b);
   // Merge(a, b): b's samples and edges go to a; b is removed.
@@ -56,6 +58,9 @@ class ReebGraph {
   // Remove(v): v and its edges are removed; its samples go to `heir` (kNone:
   // to nobody) for the labels only (see absorbed()).
   void Remove(std::uint32_t v, std::uint32_t heir);
+  // Unabsorb(v, samples): takes `samples` out of v's absorbed samples (a
+  // removed branch that comes back as nodes of its own).
+  void Unabsorb(std::uint32_t v, const std::vector<std::uint32_t>& samples);
 
   std::size_t capacity() const { return members_.size(); }
   bool alive(std::uint32_t v) const { return alive_[v] != 0; }
@@ -85,6 +90,9 @@ class ReebGraph {
 
   static constexpr std::uint32_t kNone = 0xffffffffu;
   double slab = 1;  // slab thickness in input units
+  // Tips of the branches PruneSpurs left for the skeleton-level test
+  // (SpurOptions::defer_thin_limbs, reeb_cleanup.h), by node id.
+  std::vector<std::uint32_t> deferred_tips;
 
  private:
   std::vector<std::vector<std::uint32_t>> members_;

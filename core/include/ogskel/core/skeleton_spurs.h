@@ -1,6 +1,9 @@
 // ogskel/core/skeleton_spurs.h: the last clean-up, on the embedded skeleton.
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "ogskel/core/reeb_cleanup.h"
 #include "ogskel/core/skeleton.h"
 
@@ -16,6 +19,13 @@ namespace ogskel {
 // those spurs pass PruneSpurs; after the embedding their tip is seen inside the
 // junction's ball, i.e. inside the body. The branch's weight and point labels
 // go to the junction; node order is kept otherwise. 0 disables.
-void PruneSkeletonSpurs(const SpurOptions& options, Skeleton* skeleton);
+// `deferred_tips`: skeleton nodes that are the tips of branches PruneSpurs
+// left to this test (SpurOptions::defer_thin_limbs). Such a branch is removed
+// unless its tip reaches past the junction's ball by more than the tip's own
+// inscribed radius, and stands out of it by at least the branch's width
+// (twice the median inscribed radius along it): a limb longer than it is
+// wide, as the thumb of a fist is and the fist's far end is not.
+void PruneSkeletonSpurs(const SpurOptions& options, Skeleton* skeleton,
+                        const std::vector<std::uint32_t>& deferred_tips = {});
 
 }  // namespace ogskel
