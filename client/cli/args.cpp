@@ -75,6 +75,13 @@ absl::StatusOr<Args> Args::Parse(const std::vector<OptionSpec>& specs,
       return absl::InvalidArgumentError(absl::StrCat("unknown option '", arg[1] == '-' ? shown : arg, "'"));
     if (!spec->takes_value) {
       if (spec->inline_value) {
+        // `--recenter false` would read `false` as an input file: the value
+        // of such a switch goes after '='.
+        if (!inline_value && i + 1 < argv.size() && (argv[i + 1] == "true" || argv[i + 1] == "false")) {
+          return absl::InvalidArgumentError(absl::StrCat("option '", shown, "' takes its value after '=': write ",
+                                                         shown, "=", argv[i + 1], " (a separate '", argv[i + 1],
+                                                         "' would be read as an input file)"));
+        }
         if (absl::Status s = set(*spec, inline_value.value_or("true")); !s.ok()) return s;
         continue;
       }

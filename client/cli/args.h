@@ -25,7 +25,8 @@ struct OptionSpec {
   bool takes_value = false;
   // A switch that may also be given a value inline: `--recenter` is "true",
   // `--recenter=false` is "false" (never the next word, which stays a
-  // positional argument).
+  // positional argument; a next word of exactly `true` or `false` is an error
+  // that says to write it after '=').
   bool inline_value = false;
 };
 

@@ -57,6 +57,23 @@ TEST(Args, StrictErrors) {
   EXPECT_THAT(twice.status().message(), HasSubstr("'--k' given twice"));
 }
 
+TEST(Args, ASwitchsValueGoesAfterTheEqualsSign) {
+  const std::vector<OptionSpec> specs = {{"output", 'o', true}, {"recenter", 0, false, true}};
+  auto inline_value = Args::Parse(specs, {"in.ply", "--recenter=false"});
+  ASSERT_TRUE(inline_value.ok()) << inline_value.status();
+  EXPECT_EQ(inline_value->Value("recenter"), "false");
+  EXPECT_THAT(inline_value->positionals(), ElementsAre("in.ply"));
+  // A separate `false` would be an input file named "false".
+  auto separate = Args::Parse(specs, {"in.ply", "--recenter", "false", "-o", "x.json"});
+  EXPECT_EQ(separate.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(separate.status().message(), HasSubstr("write --recenter=false"));
+  // Any other next word is an input, as before.
+  auto next_input = Args::Parse(specs, {"--recenter", "b.ply"});
+  ASSERT_TRUE(next_input.ok()) << next_input.status();
+  EXPECT_EQ(next_input->Value("recenter"), "true");
+  EXPECT_THAT(next_input->positionals(), ElementsAre("b.ply"));
+}
+
 TEST(Args, TypedValues) {
   auto a = Args::Parse(kSpecs, {"--k", "12", "-o", "3.5"});
   ASSERT_TRUE(a.ok());
