@@ -578,8 +578,10 @@ absl::Status PruneSpurs(const WorkingPoints& points, const SpurOptions& options,
       };
       if ((length < options.min_slabs * r.slab && !short_limb()) || reach < options.min_reach * junction_radius) {
         // SpurOptions::defer_thin_limbs.
-        const bool thin_limb = options.defer_thin_limbs && tip.size() >= kCrossSectionSamples &&
-                               r.level(t) != 0 && junction_radius >= kThinLimbJunctionSpread * Spread(points, tip);
+        // (Only when PruneSkeletonSpurs runs: min_reach > 0.)
+        const bool thin_limb = options.defer_thin_limbs && options.min_reach > 0 &&
+                               tip.size() >= kCrossSectionSamples && r.level(t) != 0 &&
+                               junction_radius >= kThinLimbJunctionSpread * Spread(points, tip);
         spurs.push_back({length, t, std::move(chain), thin_limb});
       }
     }

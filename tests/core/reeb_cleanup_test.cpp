@@ -241,6 +241,14 @@ TEST(PruneSpurs, AThinLimbOffAThickJunctionIsDeferredNotPruned) {
   EXPECT_EQ(c.r.neighbors(tip), std::vector<std::uint32_t>{c.path[5]});
   EXPECT_TRUE(c.r.absorbed(c.path[5]).empty());
   EXPECT_EQ(c.r.Nodes().size(), 17u);
+  // Without the skeleton-level test (min_reach 0) nothing is deferred: the
+  // one-slab spur goes by its length.
+  SpurCase length_only;
+  SpurOptions o;
+  o.min_reach = 0;
+  ASSERT_TRUE(PruneSpurs(length_only.points, o, &length_only.r, nullptr).ok());
+  EXPECT_FALSE(length_only.r.alive(length_only.spur));
+  EXPECT_TRUE(length_only.r.deferred_tips.empty());
 }
 
 TEST(PruneSpurs, ScrapsForksAndTheSourcesCapAreNotDeferred) {

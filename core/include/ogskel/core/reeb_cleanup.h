@@ -127,7 +127,8 @@ struct SpurOptions {
   // removed for its other decisions, then puts it back and lists its tip in
   // ReebGraph::deferred_tips; PruneSkeletonSpurs keeps it only when it
   // stands out of the junction's ball by its own radius and by its own width.
-  // Valid: true / false.
+  // Nothing is deferred when min_reach is 0 (that turns PruneSkeletonSpurs
+  // off). Valid: true / false.
   bool defer_thin_limbs = true;
 };
 absl::Status PruneSpurs(const WorkingPoints& points, const SpurOptions& options, ReebGraph* reeb,
