@@ -114,9 +114,10 @@ absl::StatusOr<Skeleton> RunReeb(PointCloudView cloud, const SkeletonizeOptions&
   auto skeleton = EmbedReebGraph(cloud, *tree, *points, *graph, *reeb, options.embedding,
                                  options.compute_labels, control, &sides, &node_of_reeb);
   if (skeleton.ok()) {
+    // node_of_reeb is kNoNode for removed ids.
     std::vector<std::uint32_t> deferred_tips;
     for (std::uint32_t v : reeb->deferred_tips) {
-      if (reeb->alive(v) && node_of_reeb[v] != Skeleton::kNoNode) deferred_tips.push_back(node_of_reeb[v]);
+      if (node_of_reeb[v] != Skeleton::kNoNode) deferred_tips.push_back(node_of_reeb[v]);
     }
     PruneSkeletonSpurs(options.spurs, &*skeleton, deferred_tips);
   }
