@@ -11,7 +11,8 @@
 // ablation, e.g. --set spurs.min_reach=0 (see SetOption for the names).
 // --verbose prints each failed run (what it got, what is true) on stderr.
 // Prints one Markdown table per point count (successes / seeds per cell, a
-// total per shape) and a total line each.
+// total per shape, and per condition the share of turn-backs, see TurnBacks)
+// and a total line each.
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -82,6 +83,41 @@ bool SetOption(ogskel::SkeletonizeOptions& o, const std::string& assignment) {
   return false;
 }
 
+// How jagged the skeleton is, which the topology does not show: of the nodes
+// with two edges, those where the skeleton turns back (the two edges make an
+// angle under 90 degrees; a smooth curve's nodes have about 180). A zigzag
+// along a branch is nothing a careful person would draw.
+struct TurnBackCount {
+  std::size_t turn_backs = 0;
+  std::size_t interior = 0;  // nodes with two edges
+};
+TurnBackCount TurnBacks(const ogskel::Skeleton& sk) {
+  std::vector<std::vector<std::uint32_t>> adj(sk.nodes.size());
+  for (const auto& [a, b] : sk.edges) {
+    adj[a].push_back(b);
+    adj[b].push_back(a);
+  }
+  TurnBackCount out;
+  for (std::size_t v = 0; v < adj.size(); ++v) {
+    if (adj[v].size() != 2) continue;
+    ++out.interior;
+    const auto& p = sk.nodes[v].position;
+    const auto& a = sk.nodes[adj[v][0]].position;
+    const auto& b = sk.nodes[adj[v][1]].position;
+    double dot = 0;
+    for (std::size_t k = 0; k < 3; ++k) dot += (a[k] - p[k]) * (b[k] - p[k]);
+    out.turn_backs += dot > 0;
+  }
+  return out;
+}
+
+std::string Percent(std::size_t part, std::size_t whole) {
+  if (whole == 0) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.0f%%", 100.0 * double(part) / double(whole));
+  return buf;
+}
+
 bool JunctionsMayDiffer(ogskel::synthetic::Shape shape) {
   using ogskel::synthetic::Shape;
   return shape == Shape::kGenus2 || shape == Shape::kPretzel || shape == Shape::kWindows ||
@@ -140,13 +176,15 @@ int main(int argc, char** argv) {
     std::printf("\n%llu points per scan%s:\n\n| condition |", static_cast<unsigned long long>(points),
                 raw ? " (raw)" : "");
     for (Shape s : shapes) std::printf(" %s |", std::string(ogskel::synthetic::ShapeName(s)).c_str());
-    std::printf("\n|---|");
-    for (std::size_t i = 0; i < shapes.size(); ++i) std::printf("---|");
+    std::printf(" turn-backs |\n|---|");
+    for (std::size_t i = 0; i <= shapes.size(); ++i) std::printf("---|");
     std::printf("\n");
     std::vector<int> per_shape(shapes.size(), 0);
     int good_total = 0, runs = 0;
+    TurnBackCount all_turns;
     for (const Condition& c : kConditions) {
       std::printf("| %s |", c.name);
+      TurnBackCount row_turns;
       for (std::size_t si = 0; si < shapes.size(); ++si) {
         const Shape shape = shapes[si];
         int good = 0;
@@ -168,6 +206,9 @@ int main(int argc, char** argv) {
             report(sk.status().ToString());
             continue;
           }
+          const TurnBackCount turns = TurnBacks(*sk);
+          row_turns.turn_backs += turns.turn_backs;
+          row_turns.interior += turns.interior;
           const auto t = ogskel::ComputeTopology(*sk);
           const bool ok = t.components == 1 && int(t.cycles) == scan.truth.cycles &&
                           int(t.endpoints) == scan.truth.endpoints &&
@@ -185,12 +226,17 @@ int main(int argc, char** argv) {
         std::printf(" %d/%d |", good, seeds);
         std::fflush(stdout);
       }
-      std::printf("\n");
+      std::printf(" %s |\n", Percent(row_turns.turn_backs, row_turns.interior).c_str());
+      all_turns.turn_backs += row_turns.turn_backs;
+      all_turns.interior += row_turns.interior;
     }
     std::printf("| **all** |");
     for (int g : per_shape) std::printf(" %d/%d |", g, seeds * int(std::size(kConditions)));
-    std::printf("\n\nTotal: %d of %d runs with the true topology (%.0f%%), %llu points per scan.\n",
-                good_total, runs, 100.0 * good_total / runs, static_cast<unsigned long long>(points));
+    std::printf(" %s |\n", Percent(all_turns.turn_backs, all_turns.interior).c_str());
+    std::printf("\nTotal: %d of %d runs with the true topology (%.0f%%), %llu points per scan; the skeleton "
+                "turns back at %s of its interior nodes.\n",
+                good_total, runs, 100.0 * good_total / runs, static_cast<unsigned long long>(points),
+                Percent(all_turns.turn_backs, all_turns.interior).c_str());
   }
   return 0;
 }
