@@ -54,10 +54,11 @@ class MedialPlacer {
   // in the air between close parts the winding number drifts towards 0.5 of
   // the centres' (see kBendInside). At 0.5 a node (most often a boundary
   // node) could land there, as on a noisy dino's digit, outside the mesh,
-  // and no bend moves it: bends test the inside of an edge, not its ends. A one-sided view's axis stays within reach: the median winding
-  // number at its placed nodes is 0.78-1.0 of its centres' (realmesh's
-  // one-sided cases). realmesh at seeds 5000 / 7000 / 9000: 69 / 62 / 61 at
-  // 0.5; 69 / 65 / 62 at 0.7, 0.75 and 0.9 (bench/RESULTS.md).
+  // and no bend moves it: bends test the inside of an edge, not its ends.
+  // A one-sided view's axis stays within reach: the median winding number
+  // at its placed nodes is 0.78-1.0 of its centres' (realmesh's one-sided
+  // cases). realmesh at seeds 5000 / 7000 / 9000: 69 / 62 / 61 at 0.5;
+  // 69 / 65 / 62 at 0.7, 0.75 and 0.9 (bench/RESULTS.md).
   static constexpr double kPlaceInside = 0.75;
   // Inside, for edges and the points they are bent through: at least this
   // share of the median winding number at the placed nodes, stricter than
