@@ -1,13 +1,10 @@
-// Working points (working_points.h): at most max_working_points samples (above
-// the cap exactly that many), a partition of the points into runs of the Morton
-// order, weights and local centroids, stray points kept at their share of the
-// cloud, independent of the input order.
+// Working points (working_points.h): at most max_working_points samples, a
+// partition of the points into octree cells of one depth (the deepest under
+// the cap), weights and centroids, independent of the input order.
 #include "ogskel/core/working_points.h"
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <random>
 #include <cstdint>
 #include <set>
 #include <string>
@@ -51,22 +48,6 @@ WorkingPoints Sample(const Octree& tree, const Cloud& cloud, std::uint32_t cap) 
   return w.ok() ? *std::move(w) : WorkingPoints{};
 }
 
-// A sphere of radius 1 around the origin sampled at n random points, plus
-// `strays` points uniform in the box [-1.5, 1.5]^3, shifted by `x` along x.
-Cloud SphereWithStrays(std::size_t n, std::size_t strays, std::uint64_t seed, double x = 0) {
-  std::mt19937_64 rng(seed);
-  std::normal_distribution<double> g(0, 1);
-  std::uniform_real_distribution<double> u(-1.5, 1.5);
-  Cloud c;
-  for (std::size_t i = 0; i < n; ++i) {
-    const double v[3] = {g(rng), g(rng), g(rng)};
-    const double r = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    c.insert(c.end(), {float(x + v[0] / r), float(v[1] / r), float(v[2] / r)});
-  }
-  for (std::size_t i = 0; i < strays; ++i) c.insert(c.end(), {float(x + u(rng)), float(u(rng)), float(u(rng))});
-  return c;
-}
-
 // Number of distinct octree cells at `depth` holding points.
 std::size_t CellsAtDepth(const Octree& tree, int depth) {
   std::set<std::uint64_t> cells;
@@ -107,85 +88,40 @@ TEST(WorkingPoints, EveryPointInExactlyOneSampleAndWeightsSumToN) {
         ASSERT_LT(w.first[s], w.first[s + 1]) << "sample " << s << " is empty";
         EXPECT_EQ(w.weight[s], double(w.first[s + 1] - w.first[s]));
         total += w.weight[s];
-        // Position: the centroid of the sample's points in one cell of
-        // w.depth (of those cells, the one of its middle point).
-        std::map<std::uint64_t, std::array<double, 4>> by_cell;  // sum x, y, z, count
+        // One cell of depth w.depth per sample, a different one for each.
+        const std::uint64_t cell = tree.sorted_codes[w.first[s]] >> shift;
+        for (std::uint32_t k = w.first[s]; k < w.first[s + 1]; ++k) {
+          ASSERT_EQ(tree.sorted_codes[k] >> shift, cell) << "sample " << s;
+        }
+        if (s > 0) {
+          EXPECT_NE(tree.sorted_codes[w.first[s] - 1] >> shift, cell) << "sample " << s;
+        }
+        // Position: the centroid of its points.
+        double sum[3] = {0, 0, 0};
         for (std::uint32_t k = w.first[s]; k < w.first[s + 1]; ++k) {
           const float* p = View(c.cloud).point(tree.sorted_points[k]);
-          auto& acc = by_cell[tree.sorted_codes[k] >> shift];
-          for (int a = 0; a < 3; ++a) acc[a] += p[a];
-          acc[3] += 1;
+          for (int a = 0; a < 3; ++a) sum[a] += p[a];
         }
-        bool found = false;
-        for (const auto& [cell, acc] : by_cell) {
-          bool all = true;
-          for (int a = 0; a < 3; ++a) {
-            const double want = acc[a] / acc[3];
-            all = all && std::abs(w.position[s][a] - want) <= 1e-9 * (1 + std::abs(want));
-          }
-          found = found || all;
+        for (int a = 0; a < 3; ++a) {
+          const double want = sum[a] / w.weight[s];
+          EXPECT_NEAR(w.position[s][a], want, 1e-9 * (1 + std::abs(want)));
         }
-        EXPECT_TRUE(found) << "sample " << s << " is not the centroid of its points in one cell";
       }
       EXPECT_EQ(total, double(n));
     }
   }
 }
 
-TEST(WorkingPoints, ExactlyTheCapAboveItAndPositionsAverageHalfASpacing) {
+TEST(WorkingPoints, DepthIsTheDeepestLevelUnderTheCap) {
   for (const CloudCase& c : Clouds()) {
     SCOPED_TRACE(c.name);
     const Octree tree = testing_util::SortOctree(View(c.cloud));
-    const std::size_t distinct = CellsAtDepth(tree, kMaxOctreeDepth);
     for (std::uint32_t cap : {64u, 500u, 4096u, 65536u}) {
       SCOPED_TRACE("cap " + std::to_string(cap));
       const WorkingPoints w = Sample(tree, c.cloud, cap);
-      EXPECT_EQ(w.size(), std::min<std::size_t>(distinct, cap));
-      if (distinct <= cap) {
-        EXPECT_EQ(w.depth, kMaxOctreeDepth);
-      } else {
-        // One level finer than the deepest with no more cells than samples.
-        EXPECT_LE(CellsAtDepth(tree, w.depth - 1), w.size()) << "depth " << w.depth;
-        EXPECT_GT(CellsAtDepth(tree, w.depth), w.size()) << "depth " << w.depth;
-      }
-    }
-  }
-}
-
-TEST(WorkingPoints, StrayPointsKeepTheirShareOfTheCloud) {
-  // 2 % of the points uniform in the box around a sphere. Centroids of octree
-  // cells would give each stray point a sample of its own while the sphere's
-  // points share theirs: at 5000 samples, a third of them stray.
-  const std::size_t n = 100000, strays = 2000;
-  const Cloud cloud = SphereWithStrays(n, strays, 41);
-  const Octree tree = testing_util::SortOctree(View(cloud));
-  const WorkingPoints w = Sample(tree, cloud, 5000);
-  ASSERT_EQ(w.size(), 5000u);
-  std::size_t off = 0;
-  for (const auto& p : w.position) {
-    const double r = std::sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]);
-    off += std::abs(r - 1) > 0.05;
-  }
-  // The strays' share is 2 %; those near the sphere count as on it.
-  EXPECT_LE(double(off) / double(w.size()), 0.03) << off << " samples off the sphere";
-  EXPECT_GE(double(off) / double(w.size()), 0.005) << off << " samples off the sphere";
-}
-
-TEST(WorkingPoints, NoSampleStandsForPointsFarApart) {
-  // Two spheres 10 apart: somewhere the Morton order jumps from one to the
-  // other, and a run of points there spans both; its points must still go to
-  // samples on their own sphere (their labels).
-  Cloud cloud = SphereWithStrays(20000, 0, 42, -5);
-  const Cloud second = SphereWithStrays(20000, 0, 43, 5);
-  cloud.insert(cloud.end(), second.begin(), second.end());
-  const Octree tree = testing_util::SortOctree(View(cloud));
-  for (std::uint32_t cap : {64u, 999u, 4096u}) {
-    SCOPED_TRACE("cap " + std::to_string(cap));
-    const WorkingPoints w = Sample(tree, cloud, cap);
-    for (std::size_t s = 0; s < w.size(); ++s) {
-      const bool left = w.position[s][0] < 0;
-      for (std::uint32_t k = w.first[s]; k < w.first[s + 1]; ++k) {
-        ASSERT_EQ(View(cloud).point(tree.sorted_points[k])[0] < 0, left) << "sample " << s;
+      EXPECT_EQ(w.size(), CellsAtDepth(tree, w.depth));
+      if (w.depth < kMaxOctreeDepth) {
+        EXPECT_GT(CellsAtDepth(tree, w.depth + 1), cap) << "depth " << w.depth;
       }
     }
   }
