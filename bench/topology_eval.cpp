@@ -62,6 +62,7 @@ bool SetOption(ogskel::SkeletonizeOptions& o, const std::string& assignment) {
     return true;                     \
   }
   OGSKEL_OPTION("sampling.max_working_points", sampling.max_working_points)
+  OGSKEL_OPTION("sampling.reduced_working_points", sampling.reduced_working_points)
   OGSKEL_OPTION("neighbors.edge_radius", neighbors.edge_radius)
   OGSKEL_OPTION("neighbors.stray_factor", neighbors.stray_factor)
   OGSKEL_OPTION("reeb.slab_width", reeb.slab_width)

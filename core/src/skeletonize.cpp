@@ -140,6 +140,7 @@ absl::Status ValidateOptions(const SkeletonizeOptions& o) {
   const absl::Status checks[] = {
       Range("octree_graph.degenerate_floor", o.octree_graph.degenerate_floor, 0, 1),
       Range("sampling.max_working_points", o.sampling.max_working_points, 64, 1 << 24),
+      Range("sampling.reduced_working_points", o.sampling.reduced_working_points, 64, 1 << 24),
       Range("neighbors.spacing_neighbors", o.neighbors.spacing_neighbors, 2, 32),
       Range("neighbors.edge_radius", o.neighbors.edge_radius, 0.5, 4),
       o.neighbors.stray_factor == 0 ? absl::OkStatus()

@@ -134,19 +134,9 @@ class TopologyTest : public ::testing::TestWithParam<std::tuple<int, std::uint64
   double MeanLimit(double limit) const {
     return std::string(condition().name) == "one_sided" ? kNoMeanLimit : limit;
   }
-  // A case the default pipeline does not get right yet (README, "Quality and
-  // known limits"): skipped unless OGSKEL_KNOWN_WEAK=1.
-  bool KnownWeak(const char* condition_name, std::uint64_t weak_seed) const {
-    return std::string(condition().name) == condition_name && seed() == weak_seed &&
-           std::getenv("OGSKEL_KNOWN_WEAK") == nullptr;
-  }
 };
 
 TEST_P(TopologyTest, TubeIsOnePathWithTwoEnds) {
-  if (KnownWeak("holes", 1)) {
-    GTEST_SKIP() << "known weak (issue 8): a hole in the rim of the cap leaves a spur of the "
-                    "frayed rim (3 ends); OGSKEL_KNOWN_WEAK=1 runs it";
-  }
   const ScanRun run = Skeletonize(Shape::kTube, condition(), seed());
   EXPECT_EQ(run.topology.components, 1u) << Describe(run);
   EXPECT_EQ(run.topology.cycles, 0u) << Describe(run);
@@ -181,11 +171,6 @@ TEST_P(TopologyTest, Genus2HasTwoCycles) {
 }
 
 TEST_P(TopologyTest, TreeEndsAtItsTips) {
-  if (KnownWeak("outliers", 1)) {
-    GTEST_SKIP() << "known weak (issue 8): since the normals are oriented over the neighbour "
-                    "graph, a loop of pieces where a branch leaves the trunk is judged a tunnel "
-                    "(1 cycle, 7 junctions); OGSKEL_KNOWN_WEAK=1 runs it";
-  }
   const ScanRun run = Skeletonize(Shape::kTree, condition(), seed());
   EXPECT_EQ(run.topology.components, 1u) << Describe(run);
   EXPECT_EQ(run.topology.cycles, 0u) << Describe(run);
