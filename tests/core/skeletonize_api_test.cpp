@@ -115,6 +115,8 @@ std::vector<BadOption> BadOptions() {
   add("sampling.max_working_points", [](O& o) { o.sampling.max_working_points = 63; });
   add("sampling.max_working_points", [](O& o) { o.sampling.max_working_points = 0; });
   add("sampling.max_working_points", [](O& o) { o.sampling.max_working_points = (1u << 24) + 1; });
+  add("sampling.reduced_working_points", [](O& o) { o.sampling.reduced_working_points = 63; });
+  add("sampling.reduced_working_points", [](O& o) { o.sampling.reduced_working_points = (1u << 24) + 1; });
   add("neighbors.spacing_neighbors", [](O& o) { o.neighbors.spacing_neighbors = 1; });
   add("neighbors.spacing_neighbors", [](O& o) { o.neighbors.spacing_neighbors = 33; });
   add("neighbors.edge_radius", [](O& o) { o.neighbors.edge_radius = 0.4; });
@@ -191,6 +193,11 @@ TEST(SkeletonizeApi, BoundaryOptionsAreValid) {
       {"floor 1", [](O& o) { o.octree_graph.degenerate_floor = 1; }},
       {"samples 64", [](O& o) { o.sampling.max_working_points = 64; }},
       {"samples 2^24", [](O& o) { o.sampling.max_working_points = 1u << 24; }},
+      {"reduced to 64", [](O& o) {
+         o.sampling.max_working_points = 1000;
+         o.sampling.reduced_working_points = 64;
+       }},
+      {"reduced to 2^24", [](O& o) { o.sampling.reduced_working_points = 1u << 24; }},
       {"spacing 2", [](O& o) { o.neighbors.spacing_neighbors = 2; }},
       {"spacing 32", [](O& o) { o.neighbors.spacing_neighbors = 32; }},
       {"radius 0.5, no strays", [](O& o) {
@@ -827,7 +834,7 @@ TEST(SkeletonizeApi, ShuffledInputGivesTheSameSkeleton) {
       {synthetic::Shape::kTube, false, 20000, 0},
       {synthetic::Shape::kY, false, 20000, 0},
       {synthetic::Shape::kGenus2, false, 20000, 0},
-      // Above the cap: samples are cell centroids.
+      // Above the cap: samples are local runs.
       {synthetic::Shape::kTree, false, 30000, 4096},
       {synthetic::Shape::kRing, true, 20000, 0},
   };
