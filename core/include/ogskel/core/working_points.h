@@ -8,8 +8,9 @@
 // larger one is reduced to at most `reduced_working_points` samples, spread
 // over the cloud by point count: runs of consecutive points in Morton order,
 // each sample at the centroid of the most populated small octree cell of its
-// run (see SampleCloud). Both come from the Morton order of the octree (octree.h), so
-// samples are numbered in an order that does not depend on the input order.
+// run (see SampleCloud). Both come from the Morton order of the octree
+// (octree.h), so samples are numbered in an order that does not depend on the
+// input order.
 #pragma once
 
 #include <array>
@@ -36,9 +37,10 @@ struct SamplingOptions {
   // is reduced to (at most; never more than max_working_points). Such a
   // cloud has far more points than its skeleton needs. With 40,000 samples
   // the real-shape suite's scans at 300k and 1M points pass 67 and 65 of 77
-  // cases (octree-cell centroids: 56 and 51); 65,536 did no better in the
-  // sixteenth session's form of the reduction, and took the 1M dragon 1.4
-  // times as long (bench/RESULTS.md). Valid: 64 .. 2^24.
+  // cases (octree-cell centroids: 56 and 51). In the sixteenth session's form
+  // of the reduction 65,536 samples passed about as many (63 and 61 against
+  // 62 and 61) and took the 1M dragon 1.4 times as long (bench/RESULTS.md).
+  // Valid: 64 .. 2^24.
   std::uint32_t reduced_working_points = 40000;
 };
 
