@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -18,9 +19,17 @@ double SecondsSince(Clock::time_point t) {
   return std::chrono::duration<double>(Clock::now() - t).count();
 }
 
+// A bound or value as the user would write it: whole numbers in full
+// (2^24 is 16777216, not 1.67772e+07), others as StrCat prints them.
+std::string Number(double v) {
+  if (v == std::floor(v) && std::abs(v) < 1e15) return absl::StrCat(static_cast<long long>(v));
+  return absl::StrCat(v);
+}
+
 absl::Status Range(const char* name, double v, double lo, double hi) {
   if (!(v >= lo && v <= hi)) {
-    return absl::InvalidArgumentError(absl::StrCat(name, " must be in [", lo, ", ", hi, "], got ", v));
+    return absl::InvalidArgumentError(
+        absl::StrCat(name, " must be in [", Number(lo), ", ", Number(hi), "], got ", Number(v)));
   }
   return absl::OkStatus();
 }

@@ -173,6 +173,17 @@ TEST(SkeletonizeApi, EachOptionOutOfRangeIsNamedByItsPath) {
   }
 }
 
+// The message names the option and gives its range as it would be written.
+TEST(SkeletonizeApi, OutOfRangeMessageGivesTheBoundsInFull) {
+  SkeletonizeOptions o;
+  o.sampling.reduced_working_points = 10;
+  EXPECT_THAT(ValidateOptions(o).message(),
+              HasSubstr("sampling.reduced_working_points must be in [64, 16777216], got 10"));
+  SkeletonizeOptions slab;
+  slab.reeb.slab_width = 0.25;
+  EXPECT_THAT(ValidateOptions(slab).message(), HasSubstr("reeb.slab_width must be in [1, 100], got 0.25"));
+}
+
 TEST(SkeletonizeApi, DefaultOptionsAreValid) {
   EXPECT_TRUE(ValidateOptions(SkeletonizeOptions{}).ok());
   SkeletonizeOptions raw;
