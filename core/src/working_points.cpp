@@ -14,10 +14,10 @@ namespace {
 constexpr std::size_t kPrefetchAhead = 16;
 
 // The coarse cells that share out the samples of a reduced cloud are those of
-// the deepest level with at most this share of the samples: each then gets 8
-// or more samples on average, so that its share follows its point count
-// closely, while a cell stays small enough that a point which changes cell
-// (a re-centred cloud rounds differently) changes only its own cell's runs.
+// the deepest level with no more than (samples / this) cells: each then gets
+// 8 or more samples on average, so that its share follows its point count
+// closely, while the cells stay small enough that a point which changes cell
+// (a re-centred cloud rounds differently) changes the runs of few samples.
 constexpr std::uint32_t kSamplesPerShareCell = 8;
 
 // CellCounts: cells[d] is the number of non-empty octree cells at depth d.
