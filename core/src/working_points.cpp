@@ -45,6 +45,14 @@ int DeepestWithAtMost(const std::array<std::uint64_t, kMaxOctreeDepth + 1>& cell
   return depth;
 }
 
+// The end of the run of sorted points from `begin` (before `end`) in one cell
+// of the depth whose codes are the sorted codes shifted right by `shift`.
+std::size_t CellEnd(const std::vector<std::uint64_t>& codes, std::size_t begin, std::size_t end, int shift) {
+  std::size_t k = begin + 1;
+  while (k < end && (codes[k] >> shift) == (codes[begin] >> shift)) ++k;
+  return k;
+}
+
 // The centroid of sorted points [begin, end).
 std::array<double, 3> Centroid(const Octree& tree, PointCloudView cloud, std::size_t begin, std::size_t end) {
   const std::size_t n = tree.sorted_points.size();
@@ -86,8 +94,7 @@ absl::StatusOr<WorkingPoints> SampleCloud(const Octree& tree, PointCloudView clo
     out.depth = kMaxOctreeDepth;
     for (std::size_t i = 0; i < n;) {
       if (control && control->cancelled()) return Cancelled();
-      std::size_t j = i + 1;
-      while (j < n && codes[j] == codes[i]) ++j;
+      const std::size_t j = CellEnd(codes, i, n, 0);
       AddSample(tree, cloud, i, j, i, j, &out);
       i = j;
     }
@@ -118,8 +125,7 @@ absl::StatusOr<WorkingPoints> SampleCloud(const Octree& tree, PointCloudView clo
   out.depth = atom_depth;
   for (std::size_t i = 0; i < n;) {
     if (control && control->cancelled()) return Cancelled();
-    std::size_t cell_end = i + 1;
-    while (cell_end < n && (codes[cell_end] >> share_shift) == (codes[i] >> share_shift)) ++cell_end;
+    const std::size_t cell_end = CellEnd(codes, i, n, share_shift);
     const std::uint64_t points = cell_end - i;
     const std::uint64_t runs = 1 + points * to_share / n;
     // Run r holds the atoms whose middle point has rank in
@@ -128,8 +134,7 @@ absl::StatusOr<WorkingPoints> SampleCloud(const Octree& tree, PointCloudView clo
     std::uint64_t run = 0;
     std::size_t heaviest_begin = i, heaviest_end = i;
     for (std::size_t a = i; a < cell_end;) {
-      std::size_t b = a + 1;
-      while (b < cell_end && (codes[b] >> atom_shift) == (codes[a] >> atom_shift)) ++b;
+      const std::size_t b = CellEnd(codes, a, cell_end, atom_shift);
       const std::uint64_t atom_run = ((a - i) + (b - a - 1) / 2) * runs / points;
       if (atom_run != run && a > run_begin) {
         AddSample(tree, cloud, run_begin, a, heaviest_begin, heaviest_end, &out);

@@ -175,8 +175,9 @@ TEST(WorkingPoints, StrayPointsGetSamplesByTheirPointCount) {
   const Octree tree = testing_util::SortOctree(View(cloud));
   const WorkingPoints w = Sample(tree, cloud, 8192, 5000);
   ASSERT_GT(w.size(), 4000u);
-  // Samples whose points are all stray, and how many cells of the atoms'
-  // depth hold only stray points (what cell centroids would give them).
+  // Samples whose points are all stray, and how many cells of the level one
+  // coarser than the atoms (the deepest with no more cells than samples,
+  // whose centroids the release before used) hold only stray points.
   std::size_t stray_samples = 0;
   for (std::size_t s = 0; s < w.size(); ++s) {
     bool all = true;
