@@ -11,6 +11,7 @@ add_library(ogskel_cli_lib STATIC
   remote_args.cpp
   option_flags.cpp
   output_plan.cpp
+  huge_page_heap.cpp
   cmd_skeletonize.cpp
   cmd_render.cpp
   cmd_info.cpp

@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "common.h"
+#include "huge_page_heap.h"
 
 namespace ogskel::cli {
 
@@ -92,6 +93,8 @@ int Main(int argc, char** argv) {
 }  // namespace ogskel::cli
 
 int main(int argc, char** argv) {
+  // First, while the heap is small and no other thread runs.
+  ogskel::cli::ReserveHugePageHeap();
   // A write beyond RLIMIT_FSIZE then fails with EFBIG, and the atomic writer
   // removes its temporary file, instead of the process being killed with it
   // left behind.

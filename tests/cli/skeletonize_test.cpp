@@ -162,6 +162,9 @@ TEST_F(Cli, TheSameCloudGivesTheSameFileByteForByte) {
   EXPECT_THAT(Read("a.json"), HasSubstr("\"stray_points\": "));
   EXPECT_THAT(r.err, HasSubstr("octree "));  // the timings went to stderr
   EXPECT_THAT(r.err, HasSubstr(" total "));
+  // Without the huge-page heap (huge_page_heap.h): only the memory differs.
+  ASSERT_EQ(Shell("OGSKEL_HUGE_PAGES=0 \"$OGSKEL\" skeletonize tree.ply -o c.json --quiet").code, 0);
+  EXPECT_EQ(Read("a.json"), Read("c.json"));
 }
 
 TEST_F(Cli, GeoreferencedCloudGivesTheSameSkeletonShifted) {
