@@ -33,7 +33,7 @@ inline constexpr std::size_t kHugePageHeapBytes = std::size_t{256} << 20;
 //
 // Why: a run allocates its arrays afresh and touches each page once, so on a
 // virtual machine with costly page faults most of a large cloud's time went
-// to faulting (the 1M-point dragon: 13,300 faults, 0.35 s; 1,000 and 0.22 s
+// to faulting (the 1M-point dragon: 13,300 faults, 0.35 s; 1,000 and 0.23 s
 // with this, bench/RESULTS.md). The skeleton is the same either way.
 HugePageHeap ReserveHugePageHeap();
 
