@@ -40,6 +40,7 @@
 #include "ogskel/core/skeletonize.h"
 #include "ogskel/server/server.h"
 #include "ogskel/synthetic/shapes.h"
+#include "grpc/grpc.h"
 #include "grpcpp/grpcpp.h"
 #include "ogskel/v1/skeletonizer.grpc.pb.h"
 
@@ -128,6 +129,20 @@ class ClientTest : public ::testing::Test {
   std::unique_ptr<Client> client_;
   const std::vector<float> small_ = Scan(synthetic::Shape::kTube, 2000, 7);
 };
+
+// Destroying the last Client leaves gRPC initialised, so that it does not run
+// grpc_shutdown, which joins gRPC's executor threads and could wait up to 10 s
+// for one of them (client.cpp). ctest runs each test in a process of its own:
+// nothing else holds gRPC here.
+TEST(ClientLifetime, TheLastClientDoesNotShutGrpcDown) {
+  EXPECT_EQ(grpc_is_initialized(), 0);
+  {
+    auto client = Client::Create("127.0.0.1:1");
+    ASSERT_TRUE(client.ok());
+    EXPECT_NE(grpc_is_initialized(), 0);
+  }
+  EXPECT_NE(grpc_is_initialized(), 0);
+}
 
 TEST_F(ClientTest, CreateAndCallsRejectBadOptions) {
   EXPECT_EQ(Client::Create("").status().code(), absl::StatusCode::kInvalidArgument);

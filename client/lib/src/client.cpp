@@ -11,6 +11,7 @@
 #include "call.h"
 #include "client_impl.h"
 #include "credentials.h"
+#include "grpc/grpc.h"
 #include "grpcpp/grpcpp.h"
 #include "ogskel/v1/convert.h"
 #include "ogskel/v1/status_mapping.h"
@@ -31,6 +32,17 @@ const char* HealthStatusName(HealthStatus status) {
 absl::StatusOr<std::unique_ptr<Client>> Client::Create(std::string target,
                                                        ClientOptions options) {
   if (target.empty()) return absl::InvalidArgumentError("empty server address");
+  // gRPC stays initialised from the first Client to the end of the process.
+  // Otherwise destroying the last channel runs grpc_shutdown, which joins
+  // gRPC's executor threads, and one of them can be waiting in epoll for a
+  // timer up to 10 s away (gRPC 1.51): `ogskel skeletonize --server` wrote its
+  // results and then took 10 s to exit, in about 1 run of 8 against a local
+  // server. A process that ends needs no shutdown of gRPC.
+  static const bool grpc_kept = [] {
+    grpc_init();
+    return true;
+  }();
+  (void)grpc_kept;
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(options.max_message_bytes);
   args.SetMaxSendMessageSize(options.max_message_bytes);
