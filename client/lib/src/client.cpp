@@ -36,7 +36,7 @@ absl::StatusOr<std::unique_ptr<Client>> Client::Create(std::string target,
   // Otherwise destroying the last channel runs grpc_shutdown, which joins
   // gRPC's executor threads, and one of them can be waiting in epoll for a
   // timer up to 10 s away (gRPC 1.51): `ogskel skeletonize --server` wrote its
-  // results and then took 10 s to exit, in about 1 run of 8 against a local
+  // results and then took 10 s to exit, in 4 runs of 40 against a local
   // server. A process that ends needs no shutdown of gRPC.
   static const bool grpc_kept = [] {
     grpc_init();
