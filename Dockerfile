@@ -40,7 +40,9 @@ RUN apt-get update \
  && groupadd --system --gid 10001 ogskel \
  && useradd --system --uid 10001 --gid 10001 --no-create-home --home-dir /nonexistent \
       --shell /usr/sbin/nologin ogskel
-COPY --from=build /opt/ogskel/bin/ogskel-server /opt/ogskel/bin/ogskel /usr/local/bin/
+# ogskel runs its remote commands (the health check's `ogskel health`) through
+# ogskel-remote from its own directory.
+COPY --from=build /opt/ogskel/bin/ogskel-server /opt/ogskel/bin/ogskel /opt/ogskel/bin/ogskel-remote /usr/local/bin/
 
 # A numeric user, so Kubernetes' runAsNonRoot can check it without /etc/passwd.
 USER 10001:10001

@@ -54,31 +54,6 @@ bool ParseRemote(const char* cmd, const std::vector<std::string>& argv, const ch
 
 }  // namespace
 
-const char kHealthHelp[] =
-    "Usage: ogskel health --server ADDR [--timeout S] [TLS options]\n"
-    "\n"
-    "Asks the service at ADDR for its health (grpc.health.v1). Prints the status;\n"
-    "exit code 0 when it is SERVING, 1 otherwise (not serving, unreachable). Health\n"
-    "needs no token; a TLS server needs --tls or --tls-ca (and, with mutual TLS,\n"
-    "--tls-cert and --tls-key).\n"
-    "\n"
-    "Options:\n"
-    "  --server ADDR            host:port, dns:///name:port or ipv4:a:p,b:p\n"
-    "  --timeout S              seconds to wait for the answer (default 10)\n"
-    OGSKEL_CLI_SECURITY_HELP
-    "  -h, --help               show this help\n";
-
-const char kServerInfoHelp[] =
-    "Usage: ogskel server-info --server ADDR [--timeout S] [TLS and token options]\n"
-    "\n"
-    "Prints the version, limits, workers and current queue of the service at ADDR.\n"
-    "\n"
-    "Options:\n"
-    "  --server ADDR            host:port, dns:///name:port or ipv4:a:p,b:p\n"
-    "  --timeout S              seconds to wait for the answer (default 10)\n"
-    OGSKEL_CLI_SECURITY_HELP
-    "  -h, --help               show this help\n";
-
 int RunHealth(const std::vector<std::string>& argv) {
   std::unique_ptr<Client> client;
   CallOptions call;

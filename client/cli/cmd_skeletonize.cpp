@@ -24,6 +24,7 @@
 #include "output_plan.h"
 #include "progress.h"
 #include "remote_args.h"
+#include "remote_exec.h"
 #ifdef OGSKEL_WITH_SERVICE
 #include "ogskel/client/client.h"
 #endif
@@ -120,6 +121,10 @@ int RunSkeletonize(const std::vector<std::string>& argv) {
     std::fputs(SkeletonizeHelp(), stdout);
     return kExitOk;
   }
+#ifdef OGSKEL_REMOTE_BY_EXEC
+  // Before anything is checked or created: ogskel-remote does it all again.
+  if (args.Has("server")) return RunInRemoteBinary();
+#endif
   const std::vector<std::string>& inputs = args.positionals();
   if (inputs.empty()) return UsageError(kCmd, "missing INPUT file");
 

@@ -24,9 +24,9 @@ int RunGenerate(const std::vector<std::string>& args);
 #ifdef OGSKEL_WITH_SERVICE
 int RunHealth(const std::vector<std::string>& args);
 int RunServerInfo(const std::vector<std::string>& args);
+#endif
 extern const char kHealthHelp[];
 extern const char kServerInfoHelp[];
-#endif
 
 // The skeletonize help lists the core's options from the option table.
 const char* SkeletonizeHelp();

@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "common.h"
 #include "huge_page_heap.h"
+#include "remote_exec.h"
 
 namespace ogskel::cli {
 
@@ -18,10 +19,15 @@ const std::vector<Command>& Commands() {
       {"render", "draw a cloud (and its skeleton) as a PNG picture", kRenderHelp, RunRender},
       {"info", "show the format, size and bounds of a point-cloud file", kInfoHelp, RunInfo},
       {"generate", "write a synthetic scan with a known skeleton", kGenerateHelp, RunGenerate},
-#ifdef OGSKEL_WITH_SERVICE
+#if defined(OGSKEL_WITH_SERVICE)
       {"health", "check that an ogskel service is serving", kHealthHelp, RunHealth},
       {"server-info", "show the version, limits and load of an ogskel service", kServerInfoHelp,
        RunServerInfo},
+#elif defined(OGSKEL_REMOTE_BY_EXEC)
+      {"health", "check that an ogskel service is serving", kHealthHelp,
+       [](const std::vector<std::string>&) { return RunInRemoteBinary(); }},
+      {"server-info", "show the version, limits and load of an ogskel service", kServerInfoHelp,
+       [](const std::vector<std::string>&) { return RunInRemoteBinary(); }},
 #endif
   };
   return commands;
@@ -95,6 +101,7 @@ int Main(int argc, char** argv) {
 int main(int argc, char** argv) {
   // First, while the heap is small and no other thread runs.
   ogskel::cli::ReserveHugePageHeap();
+  ogskel::cli::RememberCommandLine(argc, argv);
   // A write beyond RLIMIT_FSIZE then fails with EFBIG, and the atomic writer
   // removes its temporary file, instead of the process being killed with it
   // left behind.

@@ -5,7 +5,7 @@ ogskel_test(cli_tests
   LIBS ogskel_cli_lib ZLIB::ZLIB)
 if(TARGET ogskel_server_lib)
   # The CLI against a real ogskel-server, and the default limit it shares.
-  target_sources(cli_tests PRIVATE remote_test.cpp)
+  target_sources(cli_tests PRIVATE remote_test.cpp remote_exec_test.cpp)
   target_link_libraries(cli_tests PRIVATE ogskel_server_lib ogskel_client)
   add_dependencies(cli_tests ogskel-server)
 endif()

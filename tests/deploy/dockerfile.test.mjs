@@ -65,6 +65,15 @@ test("the runtime stage copies only from the build stage", () => {
   assert.deepEqual(instructionsOf(runtime, "ADD"), []);
 });
 
+test("the runtime stage has ogskel-remote beside ogskel (the health check runs through it)", () => {
+  // One COPY, so that both land in the same directory.
+  const together = instructionsOf(runtime, "COPY").filter((c) => {
+    const names = c.args.trim().split(/\s+/).slice(0, -1).map((path) => path.split("/").at(-1));
+    return names.includes("ogskel") && names.includes("ogskel-remote");
+  });
+  assert.equal(together.length, 1);
+});
+
 test("the runtime user is numeric, not root, and created in the image", () => {
   const users = instructionsOf(runtime, "USER");
   assert.ok(users.length > 0, "runtime stage has no USER");
