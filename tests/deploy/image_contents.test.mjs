@@ -1,6 +1,6 @@
 // What the runtime stage holds: the files it copies from the build stage exist
 // after `cmake --install` of this build, and every shared library `ldd` finds
-// for the two executables comes from a package the runtime stage installs (or
+// for the executables it copies comes from a package the runtime stage installs (or
 // one apt pulls in with it, or the base image's own C/C++ runtime).
 import test from "node:test";
 import assert from "node:assert/strict";
