@@ -21,7 +21,8 @@ int RunSkeletonize(const std::vector<std::string>& args);
 int RunRender(const std::vector<std::string>& args);
 int RunInfo(const std::vector<std::string>& args);
 int RunGenerate(const std::vector<std::string>& args);
-#ifdef OGSKEL_WITH_SERVICE
+#if defined(OGSKEL_WITH_SERVICE) || defined(OGSKEL_REMOTE_BY_EXEC)
+// With the client (cmd_remote.cpp), or in `ogskel` by exec (main.cpp).
 int RunHealth(const std::vector<std::string>& args);
 int RunServerInfo(const std::vector<std::string>& args);
 #endif

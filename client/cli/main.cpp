@@ -12,6 +12,12 @@
 
 namespace ogskel::cli {
 
+#ifdef OGSKEL_REMOTE_BY_EXEC
+// In `ogskel`, the remote commands run in ogskel-remote (remote_exec.h).
+int RunHealth(const std::vector<std::string>&) { return RunInRemoteBinary(); }
+int RunServerInfo(const std::vector<std::string>&) { return RunInRemoteBinary(); }
+#endif
+
 const std::vector<Command>& Commands() {
   static const std::vector<Command> commands = {
       {"skeletonize", "compute the curve skeleton of point-cloud files", SkeletonizeHelp(),
@@ -19,15 +25,10 @@ const std::vector<Command>& Commands() {
       {"render", "draw a cloud (and its skeleton) as a PNG picture", kRenderHelp, RunRender},
       {"info", "show the format, size and bounds of a point-cloud file", kInfoHelp, RunInfo},
       {"generate", "write a synthetic scan with a known skeleton", kGenerateHelp, RunGenerate},
-#if defined(OGSKEL_WITH_SERVICE)
+#if defined(OGSKEL_WITH_SERVICE) || defined(OGSKEL_REMOTE_BY_EXEC)
       {"health", "check that an ogskel service is serving", kHealthHelp, RunHealth},
       {"server-info", "show the version, limits and load of an ogskel service", kServerInfoHelp,
        RunServerInfo},
-#elif defined(OGSKEL_REMOTE_BY_EXEC)
-      {"health", "check that an ogskel service is serving", kHealthHelp,
-       [](const std::vector<std::string>&) { return RunInRemoteBinary(); }},
-      {"server-info", "show the version, limits and load of an ogskel service", kServerInfoHelp,
-       [](const std::vector<std::string>&) { return RunInRemoteBinary(); }},
 #endif
   };
   return commands;
