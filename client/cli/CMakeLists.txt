@@ -19,7 +19,6 @@ add_library(ogskel_cli_base STATIC
   option_flags.cpp
   output_plan.cpp
   huge_page_heap.cpp
-  remote_exec.cpp
   remote_help.cpp
   cmd_render.cpp
   cmd_info.cpp
@@ -28,7 +27,6 @@ add_library(ogskel_cli_base STATIC
 target_include_directories(ogskel_cli_base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ogskel_cli_base PUBLIC ogskel_core ogskel_formats ogskel_synthetic ogskel_options
                       absl::status absl::statusor absl::strings absl::str_format ZLIB::ZLIB)
-target_compile_definitions(ogskel_cli_base PRIVATE OGSKEL_VERSION="${PROJECT_VERSION}")
 ogskel_warnings(ogskel_cli_base)
 
 # The files that differ with the client: compiled once per binary.
@@ -44,7 +42,7 @@ if(OGSKEL_BUILD_SERVICE)
   target_link_libraries(ogskel_cli_lib PUBLIC ogskel_client)
   target_compile_definitions(ogskel_cli_lib PUBLIC OGSKEL_WITH_SERVICE)
 
-  add_library(ogskel_cli_local STATIC ${OGSKEL_CLI_CLIENT_SOURCES})
+  add_library(ogskel_cli_local STATIC ${OGSKEL_CLI_CLIENT_SOURCES} remote_exec.cpp)
   target_link_libraries(ogskel_cli_local PUBLIC ogskel_cli_base)
   target_compile_definitions(ogskel_cli_local PUBLIC OGSKEL_REMOTE_BY_EXEC)
   ogskel_warnings(ogskel_cli_local)

@@ -24,7 +24,9 @@
 #include "output_plan.h"
 #include "progress.h"
 #include "remote_args.h"
+#ifdef OGSKEL_REMOTE_BY_EXEC
 #include "remote_exec.h"
+#endif
 #ifdef OGSKEL_WITH_SERVICE
 #include "ogskel/client/client.h"
 #endif

@@ -8,7 +8,9 @@
 #include "commands.h"
 #include "common.h"
 #include "huge_page_heap.h"
+#ifdef OGSKEL_REMOTE_BY_EXEC
 #include "remote_exec.h"
+#endif
 
 namespace ogskel::cli {
 
@@ -102,7 +104,9 @@ int Main(int argc, char** argv) {
 int main(int argc, char** argv) {
   // First, while the heap is small and no other thread runs.
   ogskel::cli::ReserveHugePageHeap();
+#ifdef OGSKEL_REMOTE_BY_EXEC
   ogskel::cli::RememberCommandLine(argc, argv);
+#endif
   // A write beyond RLIMIT_FSIZE then fails with EFBIG, and the atomic writer
   // removes its temporary file, instead of the process being killed with it
   // left behind.

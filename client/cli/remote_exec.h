@@ -7,7 +7,8 @@
 // --server`, `health` and `server-info` replace the process (execv) with
 // `ogskel-remote`, the same command-line tool with the client linked in,
 // installed next to it. Arguments, environment, standard streams, process id
-// and exit code are those of the original command.
+// and exit code are those of the original command. Only `ogskel` is built
+// with it (OGSKEL_REMOTE_BY_EXEC, client/cli/CMakeLists.txt).
 #pragma once
 
 namespace ogskel::cli {
