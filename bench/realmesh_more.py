@@ -115,6 +115,18 @@ def main():
     realmesh.make_case = make_case_more(realmesh, realmesh.make_case)
     if not any(a == "--variants" or a.startswith("--variants=") for a in argv):
         argv += ["--variants", ",".join(MORE)]
+    # A misspelt condition would otherwise end in a KeyError inside realmesh.py.
+    for i, a in enumerate(argv):
+        if a == "--variants" and i + 1 < len(argv):
+            given = argv[i + 1]
+        elif a.startswith("--variants="):
+            given = a[len("--variants="):]
+        else:
+            continue
+        unknown = [v for v in given.split(",") if v not in realmesh.VARIANTS]
+        if unknown:
+            sys.exit(f"realmesh_more.py: unknown condition(s) {', '.join(unknown)}; "
+                     f"known: {', '.join(realmesh.VARIANTS)}")
     if not any(a == "--work" or a.startswith("--work=") for a in argv):
         argv += ["--work", "/tmp/ogskel-realmesh-more"]
     sys.argv = [os.path.join(path, "realmesh.py")] + argv
