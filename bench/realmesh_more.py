@@ -32,6 +32,8 @@ import sys
 
 import numpy as np
 
+# The keys realmesh.py's own make_case applies (noise, outliers, points) need
+# nothing here; two_views and gradient are sampled by make_case_more.
 MORE = {
     "gradient": {"gradient": 10.0},
     "twoviews": {"two_views": True},
@@ -54,10 +56,10 @@ def eval_dir(argv):
 
 
 def make_case_more(realmesh, original):
-    """realmesh.make_case for the conditions of MORE; the others go to `original`."""
+    """realmesh.make_case for two views and the gradient; the others go to `original`."""
 
     def make_case(tool, mesh, work, name, variant, points, seed):
-        if variant not in MORE:
+        if not {"two_views", "gradient"} & MORE.get(variant, {}).keys():
             return original(tool, mesh, work, name, variant, points, seed)
         kw = dict(MORE[variant])
         n = kw.pop("points", points)
@@ -68,7 +70,7 @@ def make_case_more(realmesh, original):
         # Sampled denser, so that about n points are left after the views or
         # the gradient drop some (two views keep about 0.6 of the surface, a
         # tenfold gradient 0.39).
-        oversample = 2.5 if kw.get("gradient") else 1.6 if kw.get("two_views") else 1.0
+        oversample = 2.5 if kw.get("gradient") else 1.6
         subprocess.check_call([tool, "sample", mesh, base + ".raw.ply", str(int(n * oversample)), str(seed)])
         s = realmesh.read_sample(base + ".raw.ply")
         os.remove(base + ".raw.ply")
@@ -88,9 +90,6 @@ def make_case_more(realmesh, original):
             pts = pts[rng.random(len(pts)) < (1.0 / kw["gradient"]) ** t]
         if kw.get("noise"):
             pts = pts + rng.normal(scale=kw["noise"] * diag, size=pts.shape)
-        if kw.get("outliers"):
-            lo, hi = pts.min(0), pts.max(0)
-            pts = np.concatenate([pts, rng.uniform(lo, hi, size=(int(kw["outliers"] * len(pts)), 3))])
         rng.shuffle(pts)
         with open(base + ".ply", "wb") as f:
             f.write(("ply\nformat binary_little_endian 1.0\nelement vertex %d\nproperty float x\n"
