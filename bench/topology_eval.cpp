@@ -66,6 +66,7 @@ bool SetOption(ogskel::SkeletonizeOptions& o, const std::string& assignment) {
   OGSKEL_OPTION("neighbors.edge_radius", neighbors.edge_radius)
   OGSKEL_OPTION("neighbors.stray_factor", neighbors.stray_factor)
   OGSKEL_OPTION("reeb.slab_width", reeb.slab_width)
+  OGSKEL_OPTION("reeb.slab_phase", reeb.slab_phase)
   OGSKEL_OPTION("reeb.gap_fill_straightness", reeb.gap_fill_straightness)
   OGSKEL_OPTION("reeb.min_component_fraction", reeb.min_component_fraction)
   OGSKEL_OPTION("kisses.enabled", kisses.enabled)

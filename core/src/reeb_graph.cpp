@@ -277,7 +277,7 @@ absl::StatusOr<ReebGraph> BuildReebGraph(const WorkingPoints& points, const Neig
   std::vector<std::int64_t> level(n, -1);
   for (std::uint32_t i = 0; i < n; ++i) {
     if (!kept[i]) continue;
-    const double slabs = std::floor(dist[i] / reeb.slab);
+    const double slabs = std::floor(dist[i] / reeb.slab + options.slab_phase);
     // Neighbour-graph edge lengths are floats: between points that span most
     // of the float range they overflow, and so do the distances; a tiny
     // spacing under a huge extent overflows the level instead.

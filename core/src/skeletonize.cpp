@@ -155,6 +155,7 @@ absl::Status ValidateOptions(const SkeletonizeOptions& o) {
       o.neighbors.stray_factor == 0 ? absl::OkStatus()
                                     : Range("neighbors.stray_factor", o.neighbors.stray_factor, 1.5, 100),
       Range("reeb.slab_width", o.reeb.slab_width, 1, 100),
+      Range("reeb.slab_phase", o.reeb.slab_phase, 0, 1),
       Range("reeb.gap_fill_straightness", o.reeb.gap_fill_straightness, 0, 1),
       Range("reeb.min_component_fraction", o.reeb.min_component_fraction, 0, 1),
       Range("kisses.pinch_ratio", o.kisses.pinch_ratio, 0, 1),

@@ -101,6 +101,39 @@ TEST(ReebGraph, TubeIsAPath) {
   EXPECT_GT(b.reeb.Nodes().size(), 10u);
 }
 
+// ReebGraphOptions::slab_phase moves every boundary by that share of a slab:
+// the cap around the source (level 0) is thinner at 1/2, the tube stays a
+// path, and at 1 the pieces are phase 0's, each one level up.
+TEST(ReebGraph, SlabPhaseShiftsTheBoundaries) {
+  const Cloud cloud = Scan(synthetic::Shape::kTube);
+  ReebGraphOptions half, whole;
+  half.slab_phase = 0.5;
+  whole.slab_phase = 1;
+  const Built at0 = Build(cloud), at_half = Build(cloud, half), at1 = Build(cloud, whole);
+  ExpectConsistent(at_half);
+  ExpectConsistent(at1);
+  const auto cap = [](const ReebGraph& r) {
+    std::size_t size = 0, count = 0;
+    for (std::uint32_t v : r.Nodes()) {
+      if (r.level(v) != 0) continue;
+      size += r.members(v).size();
+      ++count;
+    }
+    EXPECT_EQ(count, 1u);
+    return size;
+  };
+  EXPECT_LT(cap(at_half.reeb), cap(at0.reeb));
+  const std::vector<std::size_t> deg = DegreeCounts(at_half.reeb);
+  EXPECT_EQ(deg[1], 2u);
+  EXPECT_EQ(deg[0] + deg[3] + deg[4] + deg[5] + deg[6] + deg[7], 0u);
+  ASSERT_EQ(at1.reeb.capacity(), at0.reeb.capacity());
+  for (std::uint32_t v = 0; v < at0.reeb.capacity(); ++v) {
+    EXPECT_EQ(at1.reeb.members(v), at0.reeb.members(v));
+    EXPECT_EQ(at1.reeb.neighbors(v), at0.reeb.neighbors(v));
+    EXPECT_EQ(at1.reeb.level(v), at0.reeb.level(v) + 1);
+  }
+}
+
 TEST(ReebGraph, RingIsOneLoop) {
   const Built b = Build(Scan(synthetic::Shape::kRing));
   ExpectConsistent(b);

@@ -130,6 +130,9 @@ std::vector<BadOption> BadOptions() {
   add("reeb.slab_width", [](O& o) { o.reeb.slab_width = 101; });
   add("reeb.slab_width", [&](O& o) { o.reeb.slab_width = nan; });
   add("reeb.slab_width", [](O& o) { o.reeb.slab_width = -5; });
+  add("reeb.slab_phase", [](O& o) { o.reeb.slab_phase = -0.1; });
+  add("reeb.slab_phase", [](O& o) { o.reeb.slab_phase = 1.5; });
+  add("reeb.slab_phase", [&](O& o) { o.reeb.slab_phase = nan; });
   add("reeb.gap_fill_straightness", [](O& o) { o.reeb.gap_fill_straightness = 1.01; });
   add("reeb.gap_fill_straightness", [](O& o) { o.reeb.gap_fill_straightness = -0.1; });
   add("reeb.min_component_fraction", [](O& o) { o.reeb.min_component_fraction = -0.1; });

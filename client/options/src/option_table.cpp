@@ -56,6 +56,8 @@ const std::vector<OptionInfo>& OptionTable() {
        OGSKEL_OPTION_FIELD(neighbors.stray_factor), "drop samples whose spacing exceeds this many median spacings (0 = keep)"},
       {"reeb.slab_width", "reeb_slab_width", OptionType::kDouble, OGSKEL_OPTION_FIELD(reeb.slab_width),
        "slab thickness of the Reeb graph, in median spacings"},
+      {"reeb.slab_phase", "reeb_slab_phase", OptionType::kDouble, OGSKEL_OPTION_FIELD(reeb.slab_phase),
+       "shift every slab boundary by this fraction of a slab (to check a skeleton's stability)"},
       {"reeb.gap_fill_straightness", "reeb_gap_fill_straightness", OptionType::kDouble,
        OGSKEL_OPTION_FIELD(reeb.gap_fill_straightness), "join slab pieces through a sample between them (0 = off)"},
       {"reeb.min_component_fraction", "reeb_min_component_fraction", OptionType::kDouble,

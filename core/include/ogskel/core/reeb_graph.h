@@ -29,6 +29,16 @@ struct ReebGraphOptions {
   // removes almost all of these while resolving tunnels of about four
   // spacings. Valid: 1 .. 100.
   double slab_width = 3.0;
+  // Where the slab boundaries fall, as a fraction of a slab: a sample at
+  // geodesic distance d has level floor(d / slab + slab_phase), so the
+  // boundaries lie at (k - slab_phase) slabs from the source. 0 starts the
+  // first slab at the source; 1 gives the same pieces as 0, one level up.
+  // Against a shape's features the phase is arbitrary: a tunnel or a limb
+  // about one slab long comes and goes with it, and the realmesh suite
+  // passes 63-67 of 77 at phases 1/3, 1/2 and 2/3 against 69 at 0
+  // (bench/RESULTS.md). For checking how stable a skeleton is, not for
+  // tuning. Valid: 0 .. 1.
+  double slab_phase = 0.0;
   // Pieces of a slab are also joined through a sample of another slab lying
   // between two of its samples (p - r - q with |pq| >= straightness (|pr| +
   // |rq|)): the slab is broken there only because the level set wiggles, not
