@@ -8,7 +8,7 @@ ogskel_warnings(ogskel_bench)
 
 # Success rates of the default pipeline on the synthetic shapes (see RESULTS.md).
 add_executable(topology_eval topology_eval.cpp)
-target_link_libraries(topology_eval PRIVATE ogskel_core ogskel_synthetic absl::strings)
+target_link_libraries(topology_eval PRIVATE ogskel_core ogskel_options ogskel_synthetic absl::strings)
 ogskel_warnings(topology_eval)
 
 # The gRPC service against the in-process core: overhead, upload time,

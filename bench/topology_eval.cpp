@@ -8,7 +8,7 @@
 // --points defaults to 15000,100000 (issue 8: loops on tubes of 10-20k points
 // and the 100k of RESULTS.md); --shapes to every shape of
 // ogskel/synthetic/shapes.h. --set changes one SkeletonizeOptions field for an
-// ablation, e.g. --set spurs.min_reach=0 (see SetOption for the names).
+// ablation, e.g. --set spurs.min_reach=0 (any option of the CLI, by its path).
 // --verbose prints each failed run (what it got, what is true) on stderr.
 // Prints one Markdown table per point count (successes / seeds per cell, a
 // total per shape, and per condition the share of turn-backs, see TurnBacks)
@@ -17,12 +17,14 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
-
 #include "ogskel/core/skeletonize.h"
+#include "ogskel/options/option_table.h"
 #include "ogskel/synthetic/shapes.h"
 
 namespace {
@@ -49,40 +51,20 @@ const Condition kConditions[] = {
      }},
 };
 
-// Sets one numeric or boolean option by its path in SkeletonizeOptions; false
-// for an unknown name.
+// Sets one option by its path in SkeletonizeOptions ("reeb.slab_width") or
+// its flat name, through the option table the CLI and the wire format use;
+// false for an unknown name or a value that does not parse (said on stderr).
 bool SetOption(ogskel::SkeletonizeOptions& o, const std::string& assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string::npos) return false;
   const std::string name = assignment.substr(0, eq);
-  const double v = std::atof(assignment.c_str() + eq + 1);
-#define OGSKEL_OPTION(path, field)   \
-  if (name == path) {                \
-    o.field = decltype(o.field)(v); \
-    return true;                     \
+  const ogskel::options::OptionInfo* info = ogskel::options::FindOption(name);
+  if (info == nullptr) return false;
+  const absl::Status set = ogskel::options::SetFromText(*info, std::string_view(assignment).substr(eq + 1), &o);
+  if (!set.ok()) {
+    std::fprintf(stderr, "topology_eval: --set %s: %s\n", name.c_str(), std::string(set.message()).c_str());
   }
-  OGSKEL_OPTION("sampling.max_working_points", sampling.max_working_points)
-  OGSKEL_OPTION("sampling.reduced_working_points", sampling.reduced_working_points)
-  OGSKEL_OPTION("neighbors.edge_radius", neighbors.edge_radius)
-  OGSKEL_OPTION("neighbors.stray_factor", neighbors.stray_factor)
-  OGSKEL_OPTION("reeb.slab_width", reeb.slab_width)
-  OGSKEL_OPTION("reeb.slab_phase", reeb.slab_phase)
-  OGSKEL_OPTION("reeb.gap_fill_straightness", reeb.gap_fill_straightness)
-  OGSKEL_OPTION("reeb.min_component_fraction", reeb.min_component_fraction)
-  OGSKEL_OPTION("kisses.enabled", kisses.enabled)
-  OGSKEL_OPTION("loops.min_width", loops.min_width)
-  OGSKEL_OPTION("loops.inside_winding", loops.inside_winding)
-  OGSKEL_OPTION("loops.facing_arcs", loops.facing_arcs)
-  OGSKEL_OPTION("bridges.max_gap", bridges.max_gap)
-  OGSKEL_OPTION("bridges.max_gap_radii", bridges.max_gap_radii)
-  OGSKEL_OPTION("spurs.min_slabs", spurs.min_slabs)
-  OGSKEL_OPTION("spurs.min_reach", spurs.min_reach)
-  OGSKEL_OPTION("spurs.defer_thin_limbs", spurs.defer_thin_limbs)
-  OGSKEL_OPTION("embedding.boundary_nodes", embedding.boundary_nodes)
-  OGSKEL_OPTION("embedding.bend_edges", embedding.bend_edges)
-  OGSKEL_OPTION("embedding.trim_capped_tips", embedding.trim_capped_tips)
-#undef OGSKEL_OPTION
-  return false;
+  return set.ok();
 }
 
 // How jagged the skeleton is, which the topology does not show: of the nodes
