@@ -55,6 +55,17 @@ def eval_dir(argv):
     return os.environ.get("OGSKEL_EVAL_DIR", os.path.join(here, "..", "..", "shared", "eval"))
 
 
+def flag_values(argv, flag):
+    """Every value given to `flag`, as "FLAG VALUE" or "FLAG=VALUE"."""
+    out = []
+    for i, a in enumerate(argv):
+        if a == flag and i + 1 < len(argv):
+            out.append(argv[i + 1])
+        elif a.startswith(flag + "="):
+            out.append(a[len(flag) + 1:])
+    return out
+
+
 def make_case_more(realmesh, original):
     """realmesh.make_case for two views and the gradient; the others go to `original`."""
 
@@ -112,21 +123,15 @@ def main():
 
     realmesh.VARIANTS.update(MORE)
     realmesh.make_case = make_case_more(realmesh, realmesh.make_case)
-    if not any(a == "--variants" or a.startswith("--variants=") for a in argv):
+    given = flag_values(argv, "--variants")
+    if not given:
         argv += ["--variants", ",".join(MORE)]
     # A misspelt condition would otherwise end in a KeyError inside realmesh.py.
-    for i, a in enumerate(argv):
-        if a == "--variants" and i + 1 < len(argv):
-            given = argv[i + 1]
-        elif a.startswith("--variants="):
-            given = a[len("--variants="):]
-        else:
-            continue
-        unknown = [v for v in given.split(",") if v not in realmesh.VARIANTS]
-        if unknown:
-            sys.exit(f"realmesh_more.py: unknown condition(s) {', '.join(unknown)}; "
-                     f"known: {', '.join(realmesh.VARIANTS)}")
-    if not any(a == "--work" or a.startswith("--work=") for a in argv):
+    unknown = [v for g in given for v in g.split(",") if v not in realmesh.VARIANTS]
+    if unknown:
+        sys.exit(f"realmesh_more.py: unknown condition(s) {', '.join(unknown)}; "
+                 f"known: {', '.join(realmesh.VARIANTS)}")
+    if not flag_values(argv, "--work"):
         argv += ["--work", "/tmp/ogskel-realmesh-more"]
     sys.argv = [os.path.join(path, "realmesh.py")] + argv
     realmesh.main()
