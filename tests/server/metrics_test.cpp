@@ -330,11 +330,16 @@ TEST_F(MetricsTest, CancelledAndDeadlineExceededAreCountedByCode) {
     EXPECT_EQ(cancelled.get().error_code(), grpc::CANCELLED);
   }
   {
-    // Held by the gate or, on a slow machine, still uploading or queued when
-    // the deadline passes: DEADLINE_EXCEEDED either way.
+    // The deadline passes while the gate holds the job, so the server surely
+    // has the call. With a 2 s deadline and no wait, one run under ASan on a
+    // loaded machine counted no DEADLINE_EXCEEDED job: the deadline can pass
+    // before the server has the call at all, and then there is no job to
+    // count. 10 s is long against an upload of 900 points.
     grpc::ClientContext ctx;
-    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(2));
-    EXPECT_EQ(call(&ctx).error_code(), grpc::DEADLINE_EXCEEDED);
+    ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    auto expired = std::async(std::launch::async, [&] { return call(&ctx); });
+    gate_.WaitStarted(2);
+    EXPECT_EQ(expired.get().error_code(), grpc::DEADLINE_EXCEEDED);
   }
   const Samples s = ScrapeIdle();
   SCOPED_TRACE("jobs counted:" + s.NonZero("ogskel_jobs_total{"));
@@ -342,7 +347,7 @@ TEST_F(MetricsTest, CancelledAndDeadlineExceededAreCountedByCode) {
   EXPECT_EQ(s.At(JobsKey("DEADLINE_EXCEEDED")), 1);
   EXPECT_EQ(s.At(JobsKey("OK")), 0);
   EXPECT_EQ(s.At("ogskel_job_duration_seconds_count"), 2);
-  EXPECT_GE(s.At("ogskel_job_queue_wait_seconds_count"), 1);  // the cancelled one queued
+  EXPECT_EQ(s.At("ogskel_job_queue_wait_seconds_count"), 2);  // both were queued
 }
 
 TEST_F(MetricsTest, TakenMetricsPortIsAClearStartupError) {
