@@ -284,13 +284,20 @@ absl::Status SplitKisses(const WorkingPoints& points, const NeighborGraph& graph
 // this far (CentroidGapRatio) from their samples: 1 for a ring, 0.4 for a
 // half ring, near 0 for two tubes side by side.
 constexpr double kCoherentGap = 0.3;
-// A scan is one-sided when the winding number inside it is at most about
-// 0.75 (closed: 1, one view: 0.5).
-constexpr double kOneSided = 0.75;
+// A scan is one-sided when the winding number inside it (SimplifyLoops'
+// `closed`) is below this. realmesh's scans at seeds 5000, 7000 and 9000 that
+// reach SimplifyLoops: one view 0.41-0.81 (median 0.72), closed ones
+// 0.93-1 (0.93-0.99 sparse, 0.97-1 with holes); two opposite views 0.72-0.98
+// (bench/realmesh_more.py). 0.85 lies in the gap between the first two. At
+// 0.75, the middle of 0.5 and 1, a third of the one-view scans were judged
+// closed: the one-sided camel's and bear's spurious loops then stayed in 10
+// of realmesh's twelve samplings (three seeds x four slab phases) and went at
+// 0.85, with no case lost (bench/RESULTS.md).
+constexpr double kOneSided = 0.85;
 // There, a tunnel must be this many times wider than its branches' radius.
 constexpr double kOneSidedWidth = 2.0;
 // A scan is closed when the winding number inside it is at least this (the
-// suites' closed scans: 0.97-1; their one-sided ones: 0.4-0.77).
+// suites' closed scans: 0.93-1; their one-sided ones: 0.41-0.81).
 constexpr double kClosedScan = 0.9;
 
 // How much pieces a and b (centroids ca, cb) face each other: the least,
