@@ -2,8 +2,8 @@
 // failure the issue lists, on seeded synthetic clouds with the default
 // options: an eight (and a window frame) at 15k points keeps its loops; an arm
 // beside a torso is its own branch; a slot narrower than an octree leaf is not
-// bridged; a plate with 9 holes keeps its 9 loops; twigs shorter than two
-// diameters are branches. Each case first checks that its cloud is in the
+// bridged; a plate with 9 holes keeps its 9 loops; a one-sided, noisy tree
+// has no loop; twigs shorter than two diameters are branches. Each case first checks that its cloud is in the
 // regime the issue describes (gap in spacings, slot narrower than a leaf).
 #include <algorithm>
 #include <array>
@@ -355,6 +355,29 @@ TEST(Issue8, PlateWithNineHolesKeepsItsLoops) {
     EXPECT_EQ(t.cycles, 9u) << Describe(sk);
     EXPECT_EQ(t.endpoints, 0u) << Describe(sk);
   }
+}
+
+// ---- One-sided scans ---------------------------------------------------------
+
+// Issue 8: "one-sided scans ... hold". A single view of a tree, with noise (5 %
+// of the radius), 1 % stray points and a random rotation: the winding number
+// inside it is 0.84 of a closed scan's (the back is missing), above the 0.75
+// at which SimplifyLoops used to call a scan one-sided. Judged closed, a loop
+// around a hole where the surface faces away stayed; judged one-sided (below
+// 0.85), a loop must be wider than its branches, and the tree has none.
+TEST(Issue8, OneSidedTreeWithNoiseAndStraysHasNoLoop) {
+  synthetic::ScanOptions o;
+  o.points = 15000;
+  o.seed = 2;
+  o.one_sided = true;
+  o.noise = 0.05;
+  o.outliers = 0.01;
+  o.random_rotation = true;
+  const synthetic::Scan scan = synthetic::GenerateScan(synthetic::Shape::kTree, o);
+  const Skeleton sk = Skel(scan.xyz);
+  const SkeletonTopology t = ComputeTopology(sk);
+  EXPECT_EQ(t.components, 1u) << Describe(sk);
+  EXPECT_EQ(t.cycles, 0u) << Describe(sk);
 }
 
 // ---- Short twigs -------------------------------------------------------------
