@@ -218,28 +218,35 @@ bool PointGrid::Nearest(const Point& q, std::size_t k, int max_shells, std::vect
 }
 
 bool PointGrid::KthNearestDistance2(const Point& q, std::size_t k, int max_shells, double* kth,
-                                    const Block* around) const {
-  // From the centre of a block: the k smallest of its points' distances,
-  // kept sorted in a small array (values only: which point is k-th does not
-  // matter, its distance does). Certain under Nearest's rule for shell 1.
+                                    const Block* around, std::uint32_t* ids) const {
+  // From the centre of a block: the k best of its points by (distance,
+  // index), as Nearest orders them, kept sorted in a small array. Certain
+  // under Nearest's rule for shell 1.
   constexpr std::size_t kMaxK = 64;
   if (k > 0 && k <= kMaxK && max_shells >= 1 && InCentre(q, around)) {
-    double best[kMaxK];
+    Neighbor best[kMaxK];
     std::size_t size = 0;
-    ForGathered(q, *around, [&](double d2, std::uint32_t) {
-      if (size == k && !(d2 < best[k - 1])) return;
+    ForGathered(q, *around, [&](double d2, std::uint32_t id) {
+      const Neighbor cand{d2, id};
+      if (size == k && !(cand < best[k - 1])) return;
       std::size_t j = size < k ? size++ : k - 1;
-      for (; j > 0 && d2 < best[j - 1]; --j) best[j] = best[j - 1];
-      best[j] = d2;
+      for (; j > 0 && cand < best[j - 1]; --j) best[j] = best[j - 1];
+      best[j] = cand;
     });
-    if (size == k && best[k - 1] <= cell_ * cell_) {
-      *kth = best[k - 1];
+    if (size == k && best[k - 1].first <= cell_ * cell_) {
+      *kth = best[k - 1].first;
+      if (ids) {
+        for (std::size_t t = 0; t < k; ++t) ids[t] = best[t].second;
+      }
       return true;
     }
   }
   std::vector<Neighbor> nearest;
   if (!Nearest(q, k, max_shells, &nearest, around)) return false;
   *kth = nearest.empty() ? 0 : nearest.back().first;
+  if (ids) {
+    for (std::size_t t = 0; t < nearest.size(); ++t) ids[t] = nearest[t].second;
+  }
   return true;
 }
 

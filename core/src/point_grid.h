@@ -52,11 +52,13 @@ class PointGrid {
   bool Nearest(const Point& q, std::size_t k, int max_shells, std::vector<Neighbor>* out,
                const Block* around = nullptr) const;
 
-  // The squared distance to q's k-th nearest point (Nearest(...).back()'s,
-  // without the indices: a sample's spacing), under the same conditions as
-  // Nearest; false when that is not certain.
+  // The squared distance to q's k-th nearest point (Nearest(...).back()'s: a
+  // sample's spacing), under the same conditions as Nearest; false when that
+  // is not certain. `ids`, when not null, receives the k nearest points'
+  // indices in Nearest's order (k of them). From the centre of a block the k
+  // best are kept in a small array instead of Nearest's vector.
   bool KthNearestDistance2(const Point& q, std::size_t k, int max_shells, double* kth,
-                           const Block* around = nullptr) const;
+                           const Block* around = nullptr, std::uint32_t* ids = nullptr) const;
 
   // Every point within distance r of q (unsorted), appended to `out` as
   // (squared distance, index). `around`: the block of q's cell, or null.

@@ -52,7 +52,7 @@ std::vector<Neighbor> BruteNearest(const std::vector<Point>& points, const Point
 // Each cell's points, queried with the cell's block and without, find the
 // same k nearest as brute force (ties by index) whenever the grid says it is
 // certain, and the two agree on when that is; so does the k-th distance
-// alone (KthNearestDistance2). A cell wider than the k-th
+// (KthNearestDistance2), with the same k indices in the same order. A cell wider than the k-th
 // neighbour's distance is certain for nearly every query.
 TEST(PointGrid, NearestAgreesWithBruteForceWithAndWithoutTheBlock) {
   const std::vector<Point> points = MixedCloud();
@@ -72,13 +72,17 @@ TEST(PointGrid, NearestAgreesWithBruteForceWithAndWithoutTheBlock) {
           const bool a = grid.Nearest(q, k, 2, &with, &around);
           const bool b = grid.Nearest(q, k, 2, &without);
           ASSERT_EQ(a, b) << *it;
-          double kth = -1;
+          double kth = -1, kth_with_ids = -1;
+          std::vector<std::uint32_t> ids(k, 0xffffffffu);
           ASSERT_EQ(grid.KthNearestDistance2(q, k, 2, &kth, &around), a) << *it;
+          ASSERT_EQ(grid.KthNearestDistance2(q, k, 2, &kth_with_ids, &around, ids.data()), a) << *it;
           if (!a) continue;
           ++certain;
           ASSERT_EQ(with, BruteNearest(points, q, k)) << *it << " k " << k;
           ASSERT_EQ(without, with) << *it << " k " << k;
           ASSERT_EQ(kth, with.back().first) << *it << " k " << k;
+          ASSERT_EQ(kth_with_ids, kth) << *it << " k " << k;
+          for (std::size_t t = 0; t < k; ++t) ASSERT_EQ(ids[t], with[t].second) << *it << " k " << k << " #" << t;
         }
       }
     }
