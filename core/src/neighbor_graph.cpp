@@ -74,52 +74,81 @@ absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
     }
   };
   // Queries go cell by cell, so that a cell's points share the lookup of the
-  // cells around it (the results do not depend on the order).
+  // cells around it (the results do not depend on the order). Each sample's k
+  // nearest other samples are kept for the local stray test and for finding
+  // the samples whose spacing the strays change.
+  constexpr std::uint32_t kNoSample = 0xffffffffu;
   std::vector<double> all_spacing(n, 0);
+  std::vector<std::uint32_t> nearest_ids(n * k, kNoSample);  // row i: i's k nearest
+  std::vector<std::uint32_t> ids(k + 1);
   PointGrid::Block around;
   for (std::size_t c = 0; c < grid.CellCount(); ++c) {
     if ((c % 1024) == 0 && control && control->cancelled()) return Cancelled();
     grid.Around(c, &around);
     for (auto [it, end] = grid.Points(c); it != end; ++it) {
       const std::uint32_t i = *it;
-      // Only the k-th distance is needed here (itself first: k + 1).
+      // The k + 1 nearest: itself first (or among equals at distance 0).
+      const std::size_t count = std::min(k + 1, n);
       double kth2 = 0;
-      if (!grid.KthNearestDistance2(points.position[i], std::min(k + 1, n), 2, &kth2, &around)) {
-        nearest(i, k + 1, nullptr);  // not certain on the grid: the k-d tree answers
+      std::fill(ids.begin(), ids.end(), kNoSample);
+      if (!grid.KthNearestDistance2(points.position[i], count, 2, &kth2, &around, ids.data())) {
+        nearest(i, count, nullptr);  // not certain on the grid: the k-d tree answers
         kth2 = found.back().first;
+        for (std::size_t t = 0; t < found.size(); ++t) ids[t] = found[t].second;
       }
       all_spacing[i] = std::sqrt(kth2);
       g.spacing[i] = all_spacing[i];
+      std::size_t t = 0;
+      for (std::uint32_t j : ids) {
+        if (j != kNoSample && j != i && t < k) nearest_ids[i * k + t++] = j;
+      }
     }
   }
   if (options.stray_factor > 0 && n > k + 1) {
     const double median = Median(all_spacing);
     for (std::uint32_t i = 0; i < n; ++i) g.stray[i] = all_spacing[i] > options.stray_factor * median;
   }
+  if (options.local_stray_factor > 0 && n > k + 1) {
+    // NeighborGraphOptions::local_stray_factor: against the spacing of the
+    // sample's own k nearest, on all samples (as the global test).
+    std::vector<char> local(n, 0);
+    std::vector<double> theirs;
+    for (std::uint32_t i = 0; i < n; ++i) {
+      if (g.stray[i]) continue;
+      theirs.clear();
+      for (std::size_t t = 0; t < k; ++t) {
+        if (nearest_ids[i * k + t] != kNoSample) theirs.push_back(all_spacing[nearest_ids[i * k + t]]);
+      }
+      local[i] = all_spacing[i] > options.local_stray_factor * Median(theirs);
+    }
+    for (std::uint32_t i = 0; i < n; ++i) g.stray[i] |= local[i];
+  }
   std::vector<std::uint32_t> kept;  // kept sample ids, ascending
-  bool any_stray = false;
   for (std::uint32_t i = 0; i < n; ++i) {
     if (!g.stray[i]) kept.push_back(i);
-    any_stray |= g.stray[i] != 0;
     if (g.stray[i]) g.spacing[i] = 0;
   }
   if (kept.empty()) return absl::InvalidArgumentError("every point was dropped as a stray point");
   // Spacing among the kept samples: where strays were among the k nearest, the
-  // k-th kept one (a wider query).
-  if (any_stray) {
-    for (std::uint32_t i : kept) {
-      for (std::size_t want = 2 * (k + 1);; want *= 2) {
-        nearest(i, want, nullptr);
-        std::size_t seen = 0;
-        for (const auto& [d2, j] : found) {
-          if (j == i || g.stray[j]) continue;
-          if (++seen == k) {
-            g.spacing[i] = std::sqrt(d2);
-            break;
-          }
+  // k-th kept one (a wider query); elsewhere it is the k-th of all.
+  for (std::uint32_t i : kept) {
+    bool near_stray = false;
+    for (std::size_t t = 0; t < k; ++t) {
+      const std::uint32_t j = nearest_ids[i * k + t];
+      near_stray |= j != kNoSample && g.stray[j];
+    }
+    if (!near_stray) continue;
+    for (std::size_t want = 2 * (k + 1);; want *= 2) {
+      nearest(i, want, nullptr);
+      std::size_t seen = 0;
+      for (const auto& [d2, j] : found) {
+        if (j == i || g.stray[j]) continue;
+        if (++seen == k) {
+          g.spacing[i] = std::sqrt(d2);
+          break;
         }
-        if (seen == k || found.size() == n) break;
       }
+      if (seen == k || found.size() == n) break;
     }
   }
   std::vector<double> kept_spacing;

@@ -154,6 +154,9 @@ absl::Status ValidateOptions(const SkeletonizeOptions& o) {
       Range("neighbors.edge_radius", o.neighbors.edge_radius, 0.5, 4),
       o.neighbors.stray_factor == 0 ? absl::OkStatus()
                                     : Range("neighbors.stray_factor", o.neighbors.stray_factor, 1.5, 100),
+      o.neighbors.local_stray_factor == 0
+          ? absl::OkStatus()
+          : Range("neighbors.local_stray_factor", o.neighbors.local_stray_factor, 1.5, 100),
       Range("reeb.slab_width", o.reeb.slab_width, 1, 100),
       Range("reeb.slab_phase", o.reeb.slab_phase, 0, 1),
       Range("reeb.gap_fill_straightness", o.reeb.gap_fill_straightness, 0, 1),

@@ -66,6 +66,23 @@ BruteForce Evaluate(const WorkingPoints& w, const NeighborGraphOptions& o) {
     const double m = Median(all);
     for (std::uint32_t i = 0; i < n; ++i) b.stray[i] = all[i] > o.stray_factor * m;
   }
+  // Local strays: spacing above local_stray_factor times the (upper) median
+  // spacing of the k nearest other samples.
+  if (o.local_stray_factor > 0 && n > k + 1) {
+    std::vector<char> local(n, 0);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      if (b.stray[i]) continue;
+      std::vector<std::pair<double, std::uint32_t>> by_distance;
+      for (std::uint32_t j = 0; j < n; ++j) {
+        if (j != i) by_distance.push_back({Dist(w.position[i], w.position[j]), j});
+      }
+      std::partial_sort(by_distance.begin(), by_distance.begin() + k, by_distance.end());
+      std::vector<double> theirs;
+      for (std::size_t t = 0; t < k; ++t) theirs.push_back(all[by_distance[t].second]);
+      local[i] = all[i] > o.local_stray_factor * Median(theirs);
+    }
+    for (std::uint32_t i = 0; i < n; ++i) b.stray[i] |= local[i];
+  }
   b.spacing.assign(n, 0);
   std::vector<double> kept;
   for (std::uint32_t i = 0; i < n; ++i) {
@@ -220,9 +237,11 @@ TEST(NeighborGraph, StrayPointsInTheAirAreFound) {
   ExpectWellFormed(*graph, w);
   for (std::uint32_t i = 0; i < 3000; ++i) EXPECT_FALSE(graph->stray[i]) << "surface sample " << i;
   for (std::uint32_t i = 3000; i < 3030; ++i) EXPECT_TRUE(graph->stray[i]) << "isolated sample " << i;
-  // stray_factor = 0 keeps them (with edges among themselves only when close).
+  // stray_factor = 0 and local_stray_factor = 0 keep them (with edges among
+  // themselves only when close).
   NeighborGraphOptions keep;
   keep.stray_factor = 0;
+  keep.local_stray_factor = 0;
   auto all = BuildNeighborGraph(w, keep, nullptr);
   ASSERT_TRUE(all.ok());
   for (char s : all->stray) EXPECT_FALSE(s);
@@ -251,6 +270,42 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> EdgesAcross(const NeighborG
     }
   }
   return across;
+}
+
+// NeighborGraphOptions::local_stray_factor: a point floating midway between
+// two sheets 0.6 apart (pitch 0.1, spacing 0.141) has its 8 nearest 0.308 away,
+// 4 on each sheet. That is under 3 median spacings (0.424), so the global test
+// keeps it, and its edge reach (1.2 x 0.308) joins it to both sheets. Its
+// spacing is 2.2 times its neighbours', so the local test drops it.
+TEST(NeighborGraph, APointFloatingBetweenTwoSheetsIsALocalStray) {
+  std::vector<Vec3> pos = TwoSheets(0.6);
+  const std::uint32_t floater = static_cast<std::uint32_t>(pos.size());
+  pos.push_back({1.45, 1.45, 0.3});
+  const WorkingPoints w = testing_util::HandPoints(pos);
+  auto joined_sheets = [&](const NeighborGraph& g) {
+    for (std::uint32_t e = g.offset[floater]; e < g.offset[floater + 1]; ++e) {
+      for (std::uint32_t f = e + 1; f < g.offset[floater + 1]; ++f) {
+        if ((w.position[g.neighbor[e]][2] == 0) != (w.position[g.neighbor[f]][2] == 0)) return true;
+      }
+    }
+    return false;
+  };
+  NeighborGraphOptions global_only;
+  global_only.local_stray_factor = 0;
+  auto kept = BuildNeighborGraph(w, global_only, nullptr);
+  ASSERT_TRUE(kept.ok()) << kept.status();
+  ExpectWellFormed(*kept, w);
+  EXPECT_FALSE(kept->stray[floater]);
+  EXPECT_NEAR(kept->spacing[floater], std::hypot(0.05, 0.05, 0.3), 1e-9);
+  EXPECT_TRUE(joined_sheets(*kept)) << "the floating point should join the sheets without the local test";
+
+  auto g = BuildNeighborGraph(w, NeighborGraphOptions{}, nullptr);
+  ASSERT_TRUE(g.ok()) << g.status();
+  ExpectWellFormed(*g, w);
+  EXPECT_TRUE(g->stray[floater]);
+  EXPECT_EQ(g->degree(floater), 0u);
+  for (std::uint32_t i = 0; i < floater; ++i) EXPECT_FALSE(g->stray[i]) << "sheet sample " << i;
+  EXPECT_TRUE(EdgesAcross(*g, w).empty());
 }
 
 TEST(NeighborGraph, NoEdgeAcrossAGapWiderThanTheRuleAllows) {

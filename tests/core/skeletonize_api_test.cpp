@@ -126,6 +126,10 @@ std::vector<BadOption> BadOptions() {
   add("neighbors.stray_factor", [](O& o) { o.neighbors.stray_factor = -2; });
   add("neighbors.stray_factor", [&](O& o) { o.neighbors.stray_factor = inf; });
   add("neighbors.stray_factor", [&](O& o) { o.neighbors.stray_factor = nan; });
+  add("neighbors.local_stray_factor", [](O& o) { o.neighbors.local_stray_factor = 1; });
+  add("neighbors.local_stray_factor", [](O& o) { o.neighbors.local_stray_factor = -2; });
+  add("neighbors.local_stray_factor", [&](O& o) { o.neighbors.local_stray_factor = inf; });
+  add("neighbors.local_stray_factor", [&](O& o) { o.neighbors.local_stray_factor = nan; });
   add("reeb.slab_width", [](O& o) { o.reeb.slab_width = 0.9; });
   add("reeb.slab_width", [](O& o) { o.reeb.slab_width = 101; });
   add("reeb.slab_width", [&](O& o) { o.reeb.slab_width = nan; });
@@ -217,12 +221,17 @@ TEST(SkeletonizeApi, BoundaryOptionsAreValid) {
       {"radius 0.5, no strays", [](O& o) {
          o.neighbors.edge_radius = 0.5;
          o.neighbors.stray_factor = 0;
+         o.neighbors.local_stray_factor = 0;
        }},
       {"radius 4, strays 1.5", [](O& o) {
          o.neighbors.edge_radius = 4;
          o.neighbors.stray_factor = 1.5;
+         o.neighbors.local_stray_factor = 1.5;
        }},
-      {"strays 100", [](O& o) { o.neighbors.stray_factor = 100; }},
+      {"strays 100", [](O& o) {
+         o.neighbors.stray_factor = 100;
+         o.neighbors.local_stray_factor = 100;
+       }},
       {"slab 1, no gap fill, fraction 0", [](O& o) {
          o.reeb.slab_width = 1;
          o.reeb.gap_fill_straightness = 0;

@@ -33,6 +33,21 @@ struct NeighborGraphOptions {
   // spacing exceeds stray_factor times the median spacing are dropped. 0
   // disables. Valid: 0, or 1.5 .. 100.
   double stray_factor = 3.0;
+  // Also dropped: samples whose spacing exceeds local_stray_factor times the
+  // median spacing of their own k nearest samples. A stray point near the
+  // surface stays under the global test, but it is sparse beside the denser
+  // samples it floats over, and with the edge rule's max(s_i, s_j) its wide
+  // spacing reaches across to the surfaces on both sides of a narrow gap (the
+  // camel's legs, the knot's strands, under realmesh's 2 % stray points). On
+  // a surface the ratio stays near 1, at a one-sided view's silhouette and
+  // under noise mostly below 2: realmesh's clean, holes and sparse scans lose
+  // no sample, its noisy and one-sided ones 0-10 of 30-40k, those with 2 %
+  // strays 24-84 more than the global test. Over realmesh's twelve samplings
+  // 765 of 924 cases pass against 748 without it (20 gained, 3 lost, all with
+  // stray points), realmesh_more.py 61 against 59, topology_eval at 15k
+  // points 267 of 360 against 264 (bench/RESULTS.md). 0 disables. Valid: 0,
+  // or 1.5 .. 100.
+  double local_stray_factor = 2.0;
 };
 
 // NeighborGraph: undirected edges between the kept samples, as a compressed
