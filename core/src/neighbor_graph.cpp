@@ -109,19 +109,16 @@ absl::StatusOr<NeighborGraph> BuildNeighborGraph(const WorkingPoints& points,
     for (std::uint32_t i = 0; i < n; ++i) g.stray[i] = all_spacing[i] > options.stray_factor * median;
   }
   if (options.local_stray_factor > 0 && n > k + 1) {
-    // NeighborGraphOptions::local_stray_factor: against the spacing of the
-    // sample's own k nearest, on all samples (as the global test).
-    std::vector<char> local(n, 0);
+    // NeighborGraphOptions::local_stray_factor: against the spacings of all
+    // samples (as the global test), so marking in place changes no other
+    // sample's verdict. With n > k + 1 every row holds k samples.
     std::vector<double> theirs;
     for (std::uint32_t i = 0; i < n; ++i) {
       if (g.stray[i]) continue;
       theirs.clear();
-      for (std::size_t t = 0; t < k; ++t) {
-        if (nearest_ids[i * k + t] != kNoSample) theirs.push_back(all_spacing[nearest_ids[i * k + t]]);
-      }
-      local[i] = all_spacing[i] > options.local_stray_factor * Median(theirs);
+      for (std::size_t t = 0; t < k; ++t) theirs.push_back(all_spacing[nearest_ids[i * k + t]]);
+      g.stray[i] = all_spacing[i] > options.local_stray_factor * Median(theirs);
     }
-    for (std::uint32_t i = 0; i < n; ++i) g.stray[i] |= local[i];
   }
   std::vector<std::uint32_t> kept;  // kept sample ids, ascending
   for (std::uint32_t i = 0; i < n; ++i) {

@@ -34,6 +34,11 @@ absl::Status Range(const char* name, double v, double lo, double hi) {
   return absl::OkStatus();
 }
 
+// A factor where 0 turns its test off: 0, or in [lo, hi] (Range's message).
+absl::Status OffOrRange(const char* name, double v, double lo, double hi) {
+  return v == 0 ? absl::OkStatus() : Range(name, v, lo, hi);
+}
+
 // The paper's method (raw): octree, octree graph (Eq. 2.2), E/V reduction,
 // weighted centroids.
 absl::StatusOr<Skeleton> RunPaper(PointCloudView cloud, const SkeletonizeOptions& options,
@@ -152,11 +157,8 @@ absl::Status ValidateOptions(const SkeletonizeOptions& o) {
       Range("sampling.reduced_working_points", o.sampling.reduced_working_points, 64, 1 << 24),
       Range("neighbors.spacing_neighbors", o.neighbors.spacing_neighbors, 2, 32),
       Range("neighbors.edge_radius", o.neighbors.edge_radius, 0.5, 4),
-      o.neighbors.stray_factor == 0 ? absl::OkStatus()
-                                    : Range("neighbors.stray_factor", o.neighbors.stray_factor, 1.5, 100),
-      o.neighbors.local_stray_factor == 0
-          ? absl::OkStatus()
-          : Range("neighbors.local_stray_factor", o.neighbors.local_stray_factor, 1.5, 100),
+      OffOrRange("neighbors.stray_factor", o.neighbors.stray_factor, 1.5, 100),
+      OffOrRange("neighbors.local_stray_factor", o.neighbors.local_stray_factor, 1.5, 100),
       Range("reeb.slab_width", o.reeb.slab_width, 1, 100),
       Range("reeb.slab_phase", o.reeb.slab_phase, 0, 1),
       Range("reeb.gap_fill_straightness", o.reeb.gap_fill_straightness, 0, 1),

@@ -35,7 +35,8 @@ TEST_F(RemoteCli, NonDefaultOptionsGiveTheLocalResult) {
   ASSERT_EQ(Run("generate tree -o tree.ply --points 20000 --noise 0.02 --quiet").code, 0);
   const std::string flags =
       " --sampling-max-working-points 5000 --neighbors-spacing-neighbors 6 --neighbors-edge-radius 1.3 "
-      "--neighbors-stray-factor 4 --neighbors-local-stray-factor 2.5 --reeb-slab-width 4 --reeb-slab-phase 0.4 --reeb-gap-fill-straightness 0.8 "
+      "--neighbors-stray-factor 4 --neighbors-local-stray-factor 2.5 --reeb-slab-width 4 --reeb-slab-phase 0.4 "
+      "--reeb-gap-fill-straightness 0.8 "
       "--reeb-min-component-fraction 0.05 --kisses-pinch-ratio 0.25 --kisses-half-ratio 0.1 "
       "--kisses-max-chain 6 --loops-min-width 3 --loops-inside-winding 0.4 --loops-coherence-residual 0.2 "
       "--bridges-max-gap 8 --spurs-min-slabs 1.5 --spurs-min-reach 0.7 --embedding-boundary-nodes=false "

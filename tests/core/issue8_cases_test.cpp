@@ -3,8 +3,9 @@
 // options: an eight (and a window frame) at 15k points keeps its loops; an arm
 // beside a torso is its own branch; a slot narrower than an octree leaf is not
 // bridged; a plate with 9 holes keeps its 9 loops; a one-sided, noisy tree
-// has no loop; twigs shorter than two diameters are branches. Each case first checks that its cloud is in the
-// regime the issue describes (gap in spacings, slot narrower than a leaf).
+// has no loop; twigs shorter than two diameters are branches. Each case
+// first checks that its cloud is in the regime the issue describes (gap in
+// spacings, slot narrower than a leaf).
 #include <algorithm>
 #include <array>
 #include <cmath>

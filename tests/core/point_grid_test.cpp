@@ -52,8 +52,8 @@ std::vector<Neighbor> BruteNearest(const std::vector<Point>& points, const Point
 // Each cell's points, queried with the cell's block and without, find the
 // same k nearest as brute force (ties by index) whenever the grid says it is
 // certain, and the two agree on when that is; so does the k-th distance
-// (KthNearestDistance2), with the same k indices in the same order. A cell wider than the k-th
-// neighbour's distance is certain for nearly every query.
+// (KthNearestDistance2), with the same k indices in the same order. A cell
+// wider than the k-th neighbour's distance is certain for nearly every query.
 TEST(PointGrid, NearestAgreesWithBruteForceWithAndWithoutTheBlock) {
   const std::vector<Point> points = MixedCloud();
   for (double cell : {0.02, 0.06, 0.3}) {
@@ -82,7 +82,9 @@ TEST(PointGrid, NearestAgreesWithBruteForceWithAndWithoutTheBlock) {
           ASSERT_EQ(without, with) << *it << " k " << k;
           ASSERT_EQ(kth, with.back().first) << *it << " k " << k;
           ASSERT_EQ(kth_with_ids, kth) << *it << " k " << k;
-          for (std::size_t t = 0; t < k; ++t) ASSERT_EQ(ids[t], with[t].second) << *it << " k " << k << " #" << t;
+          for (std::size_t t = 0; t < k; ++t) {
+            ASSERT_EQ(ids[t], with[t].second) << *it << " k " << k << " #" << t;
+          }
         }
       }
     }

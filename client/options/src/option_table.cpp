@@ -56,7 +56,7 @@ const std::vector<OptionInfo>& OptionTable() {
        OGSKEL_OPTION_FIELD(neighbors.stray_factor), "drop samples whose spacing exceeds this many median spacings (0 = keep)"},
       {"neighbors.local_stray_factor", "neighbors_local_stray_factor", OptionType::kDouble,
        OGSKEL_OPTION_FIELD(neighbors.local_stray_factor),
-       "and those whose spacing exceeds this many times their nearest samples' median (0 = keep)"},
+       "drop samples whose spacing exceeds this many times their nearest samples' median spacing (0 = keep)"},
       {"reeb.slab_width", "reeb_slab_width", OptionType::kDouble, OGSKEL_OPTION_FIELD(reeb.slab_width),
        "slab thickness of the Reeb graph, in median spacings"},
       {"reeb.slab_phase", "reeb_slab_phase", OptionType::kDouble, OGSKEL_OPTION_FIELD(reeb.slab_phase),

@@ -42,11 +42,11 @@ struct NeighborGraphOptions {
   // a surface the ratio stays near 1, at a one-sided view's silhouette and
   // under noise mostly below 2: realmesh's clean, holes and sparse scans (seed
   // 5000) lose no sample, its noisy and one-sided ones 0-10 of 30-40k, those
-  // with 2 % strays 24-84 more than the global test. Over realmesh's twelve samplings
-  // 765 of 924 cases pass against 748 without it (20 gained, 3 lost, all with
-  // stray points), realmesh_more.py 61 against 59, topology_eval at 15k
-  // points 267 of 360 against 264 (bench/RESULTS.md). 0 disables. Valid: 0,
-  // or 1.5 .. 100.
+  // with 2 % strays 24-84 more than the global test. Over realmesh's twelve
+  // samplings 765 of 924 cases pass against 748 without it (20 gained, 3
+  // lost, all with stray points), realmesh_more.py 61 against 59,
+  // topology_eval at 15k points 267 of 360 against 264 (bench/RESULTS.md).
+  // 0 disables. Valid: 0, or 1.5 .. 100.
   double local_stray_factor = 2.0;
 };
 
