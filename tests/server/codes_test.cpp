@@ -85,7 +85,10 @@ class CodesTest : public ServerTest {
 
   // ScrapeIdle scrapes until no call is in flight: a call's end is counted
   // before its client has the answer, its reactor deleted just after. A
-  // failed scrape fails the test.
+  // failed scrape fails the test. The counters it returns come from one more
+  // scrape: a scrape is no snapshot (the counters are read before the
+  // gauges), so the scrape that first shows a call gone may have read the
+  // counters just before that call was counted.
   Samples ScrapeIdle() {
     Samples s;
     const bool idle = ScrapeUntil(
@@ -95,6 +98,13 @@ class CodesTest : public ServerTest {
         },
         &s);
     EXPECT_TRUE(idle) << "calls stayed in flight";
+    if (!idle) return s;
+    ScrapeUntil(
+        [](const absl::StatusOr<Samples>& x) {
+          EXPECT_TRUE(x.ok()) << x.status();
+          return true;
+        },
+        &s);
     return s;
   }
 

@@ -104,14 +104,17 @@ class MetricsTest : public ::testing::Test {
 
   // ScrapeIdle scrapes until the load gauges are all 0 (bounded): a call's
   // end is counted when its reactor is deleted and a worker is free when its
-  // task has returned, both just after the client has its answer.
+  // task has returned, both just after the client has its answer. The
+  // counters it returns come from one more scrape: a scrape is no snapshot
+  // (the counters are read before the gauges), so the scrape that first shows
+  // a call gone may have read the counters just before that call was counted.
   Samples ScrapeIdle() {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     for (;;) {
       Samples s = Scrape();
       if (s.At("ogskel_jobs_in_flight") == 0 && s.At("ogskel_workers_busy") == 0 &&
           s.At("ogskel_queue_depth") == 0 && s.At("ogskel_memory_budget_used_bytes") == 0) {
-        return s;
+        return Scrape();
       }
       if (std::chrono::steady_clock::now() > deadline) {
         ADD_FAILURE() << "the server never went idle";
@@ -278,6 +281,7 @@ TEST_F(MetricsTest, GaugesAgreeWithServerInfoUnderLoad) {
   while (busy.At("ogskel_jobs_in_flight") != 2 && std::chrono::steady_clock::now() < deadline) {
     busy = Scrape();
   }
+  busy = Scrape();  // counters read after the refused call's end (see ScrapeIdle)
   const v1::ServerInfo info = Info();
   EXPECT_EQ(busy.At("ogskel_jobs_in_flight"), 2);
   EXPECT_EQ(busy.At("ogskel_queue_depth"), 1);
