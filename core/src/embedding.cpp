@@ -391,6 +391,95 @@ double CrossSectionRadius(const WorkingPoints& points, const std::vector<std::ui
   return std::sqrt(std::max(0.0, 2 * eig.values[1]));
 }
 
+// A branch from a tip, for the tip trims: its Reeb nodes from the tip to
+// the one before its junction (junction kNone: a path, to its other end), and
+// the first of them that no earlier trim has given away.
+struct TipBranch {
+  std::vector<std::uint32_t> chain;
+  std::uint32_t junction = kNone;
+  std::size_t first = 0;
+};
+
+TipBranch BranchFromTip(const ReebGraph& reeb, std::uint32_t tip, const std::vector<std::uint32_t>& heir) {
+  TipBranch b;
+  b.chain = reeb.Branch(tip);
+  if (reeb.neighbors(b.chain.back()).size() > 2) {
+    b.junction = b.chain.back();
+    b.chain.pop_back();
+  }
+  while (b.first < b.chain.size() && heir[b.chain[b.first]] != kNone) ++b.first;
+  return b;
+}
+
+// Beyond the paper: a branch does not fold back at its end. Where a limb
+// ends broad or flat (a wrist cut square, a body's base), the geodesic source
+// lies off the axis and the first slabs are oblique arcs; the medial search
+// moves each of their nodes to the deepest point of its box, which lies up
+// the limb, past the nodes of the first whole cross-sections. The branch then
+// runs out and back again (on the fist, the wrist's nodes climb 0.11 up the
+// forearm before the chain returns to the cross-sections; bench/RESULTS.md).
+// Nodes near the tip that lie ahead of a node up to kFoldWindow further in,
+// by more than kFoldSlack of their cross-section radius (ahead: nearer the
+// branch's far end, its junction or the path's other end), are trimmed, with
+// every node before them. Only nodes within kFoldReach cross-section radii of
+// the tip are judged, and all the trimmed ones must lie within one
+// cross-section radius of the new tip: a tip moves back by about a limb's
+// radius at most, as the last inscribed ball lies about a radius inside a
+// flat end. The rest is as for TrimCappedTips: the node next to the junction
+// stays, the new tip stays outside the junction's ball, pieces of fewer than
+// kCrossSectionSamples samples are not judged.
+void TrimFoldedTips(const WorkingPoints& points, const ReebGraph& reeb, const std::vector<SkeletonNode>& place,
+                    std::vector<std::uint32_t>* heir) {
+  constexpr std::size_t kFoldWindow = 4;
+  constexpr double kFoldSlack = 0.25;
+  constexpr double kFoldReach = 2;
+  std::vector<std::uint32_t>& h = *heir;
+  auto across = [&](std::uint32_t x) {
+    return reeb.members(x).size() < sample_geometry::kCrossSectionSamples
+               ? -1.0
+               : CrossSectionRadius(points, reeb.members(x));
+  };
+  for (std::uint32_t tip : reeb.Nodes()) {
+    if (reeb.neighbors(tip).size() != 1) continue;
+    const TipBranch b = BranchFromTip(reeb, tip, h);
+    const std::vector<std::uint32_t>& chain = b.chain;
+    if (b.first + 2 >= chain.size()) continue;
+    const Vec3 far = place[b.junction != kNone ? b.junction : chain.back()].position;
+    const Vec3 end = place[chain[b.first]].position;
+    // new_tip: the first node to keep (every one before it folds back).
+    std::size_t new_tip = b.first;
+    for (std::size_t k = b.first; k + 1 < chain.size(); ++k) {
+      const double radius = across(chain[k]);
+      if (radius < 0) continue;
+      if (geometry::Distance(end, place[chain[k]].position) > kFoldReach * radius) break;
+      const double ahead = geometry::Distance(place[chain[k]].position, far) + kFoldSlack * radius;
+      for (std::size_t j = k + 1; j < chain.size() && j <= k + kFoldWindow; ++j) {
+        if (geometry::Distance(place[chain[j]].position, far) > ahead) new_tip = k + 1;
+      }
+    }
+    new_tip = std::min(new_tip, chain.size() - 1);
+    // Back off to a new tip with a cross-section that all the trimmed nodes
+    // lie within, and outside the junction's ball.
+    for (; new_tip > b.first; --new_tip) {
+      const std::uint32_t t = chain[new_tip];
+      const double radius = across(t);
+      if (radius < 0) continue;
+      if (b.junction != kNone &&
+          geometry::Distance(place[t].position, place[b.junction].position) <= place[b.junction].radius) {
+        continue;
+      }
+      bool within = true;
+      for (std::size_t k = b.first; k < new_tip; ++k) {
+        within &= geometry::Distance(place[chain[k]].position, place[t].position) <= radius;
+      }
+      if (within) break;
+    }
+    // Each trimmed node's heir is the next one inwards; on a path, not past
+    // what the trim from the other end took.
+    for (std::size_t k = b.first; k < new_tip && h[chain[k + 1]] == kNone; ++k) h[chain[k]] = chain[k + 1];
+  }
+}
+
 // Beyond the paper: a curve skeleton ends inside its limb, at the centre of
 // the last inscribed ball (the medial axis does, and so does the
 // mean-curvature-flow skeleton realmesh.py compares with), not on the
@@ -416,18 +505,15 @@ void TrimCappedTips(const WorkingPoints& points, const ReebGraph& reeb, const Me
   constexpr double kCappedDepth = 0.5;
   std::vector<std::uint32_t>& h = *heir;
   for (std::uint32_t tip : reeb.Nodes()) {
-    if (reeb.neighbors(tip).size() != 1 || h[tip] != kNone) continue;
-    // The branch: tip .. before its junction (kNone: a path, to its other end).
-    std::vector<std::uint32_t> chain = reeb.Branch(tip);
-    std::uint32_t junction = kNone;
-    if (reeb.neighbors(chain.back()).size() > 2) {
-      junction = chain.back();
-      chain.pop_back();
-    }
-    const Vec3 end = place[tip].position;
+    if (reeb.neighbors(tip).size() != 1) continue;
+    const TipBranch b = BranchFromTip(reeb, tip, h);
+    const std::vector<std::uint32_t>& chain = b.chain;
+    const std::uint32_t junction = b.junction;
+    if (b.first >= chain.size()) continue;
+    const Vec3 end = place[chain[b.first]].position;
     // Each trimmed node's heir is the next one inwards. On a path, trimming
     // stops where the trimming from its other end did.
-    for (std::size_t k = 0; k + 1 < chain.size(); ++k) {
+    for (std::size_t k = b.first; k + 1 < chain.size(); ++k) {
       const std::uint32_t x = chain[k], next = chain[k + 1];
       if (h[next] != kNone) break;
       if (reeb.members(x).size() < sample_geometry::kCrossSectionSamples) break;
@@ -472,7 +558,10 @@ absl::StatusOr<Skeleton> EmbedReebGraph(PointCloudView cloud, const Octree& tree
   }
   // Trimmed tip nodes hand their samples and weight to the next node inwards.
   std::vector<std::uint32_t> heir(reeb.capacity(), kNone);
+  // Capped tips first, then folds (folds first, or the capped trim again
+  // after them, lost more limbs' ends over realmesh's twelve samplings).
   if (medial && options.trim_capped_tips) TrimCappedTips(points, reeb, *medial, place, &heir);
+  if (medial && options.trim_folded_tips) TrimFoldedTips(points, reeb, place, &heir);
   std::vector<std::uint32_t> index(reeb.capacity(), kNone);
   for (std::uint32_t v : nodes) {
     if (heir[v] != kNone) continue;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <numbers>
+#include <optional>
 #include <random>
 #include <set>
 #include <vector>
@@ -395,7 +396,10 @@ struct FlatEndCase : SampledSurface {
   ReebGraph reeb;
   std::vector<Vec3> pos;
 
-  FlatEndCase() {
+  // folded: the path starts at the third slab (x 0.5 .. 0.75) and goes back
+  // to the first two before it runs on from the fourth, as the oblique first
+  // slabs at a broad end do, whose medial points lie up the limb.
+  explicit FlatEndCase(bool folded = false) {
     for (int i = 1; i <= 9; ++i) {  // the disc
       for (const Vec3& p : testing_util::RingSamples({0, 0, 0}, 0.1 * i, 7 * i, 0, 0.3 * i)) pos.push_back(p);
     }
@@ -414,17 +418,23 @@ struct FlatEndCase : SampledSurface {
     for (std::uint32_t s = 0; s < pos.size(); ++s) {
       slab[std::min<std::size_t>(27, static_cast<std::size_t>(pos[s][0] / 0.25 + 1e-9))].push_back(s);
     }
+    std::vector<std::size_t> path(slab.size());
+    for (std::size_t k = 0; k < path.size(); ++k) path[k] = k;
+    if (folded) std::rotate(path.begin(), path.begin() + 2, path.begin() + 3);  // 2, 0, 1, 3, ...
     std::uint32_t prev = ReebGraph::kNone;
-    for (std::size_t k = 0; k < slab.size(); ++k) {
-      const std::uint32_t v = reeb.AddNode(slab[k], static_cast<std::int64_t>(k));
+    for (std::size_t k = 0; k < path.size(); ++k) {
+      const std::uint32_t v = reeb.AddNode(slab[path[k]], static_cast<std::int64_t>(k));
       if (prev != ReebGraph::kNone) reeb.AddEdge(prev, v);
       prev = v;
     }
   }
 
-  absl::StatusOr<Skeleton> Embed(bool trim, std::vector<std::uint32_t>* node_of_reeb = nullptr) const {
+  // trim: both tip trims; trim_folds, when given, the fold trim alone.
+  absl::StatusOr<Skeleton> Embed(bool trim, std::vector<std::uint32_t>* node_of_reeb = nullptr,
+                                 std::optional<bool> trim_folds = std::nullopt) const {
     EmbeddingOptions o;
     o.trim_capped_tips = trim;
+    o.trim_folded_tips = trim_folds.value_or(trim);
     return EmbedReebGraph(View(cloud), order, points, graph, reeb, o, true, nullptr, nullptr, node_of_reeb);
   }
 
@@ -476,6 +486,74 @@ TEST(EmbedReebGraph, BranchesEndInsideTheirLimbNotOnItsFlatEnd) {
   EXPECT_EQ(weight, static_cast<double>(c.pos.size()));
   for (std::uint32_t l : sk->point_labels) EXPECT_LT(l, sk->nodes.size());
   EXPECT_LT(sk->nodes.size(), untrimmed->nodes.size());
+}
+
+// The x of each node along a path skeleton, from its end of lower x.
+std::vector<double> XAlongPath(const Skeleton& sk) {
+  std::vector<std::vector<std::uint32_t>> adj(sk.nodes.size());
+  for (const auto& [a, b] : sk.edges) {
+    adj[a].push_back(b);
+    adj[b].push_back(a);
+  }
+  std::uint32_t start = Skeleton::kNoNode;
+  for (std::uint32_t v = 0; v < sk.nodes.size(); ++v) {
+    if (adj[v].size() == 1 && (start == Skeleton::kNoNode || sk.nodes[v].position[0] < sk.nodes[start].position[0])) {
+      start = v;
+    }
+  }
+  std::vector<double> xs;
+  for (std::uint32_t prev = Skeleton::kNoNode, v = start; v != Skeleton::kNoNode;) {
+    xs.push_back(sk.nodes[v].position[0]);
+    std::uint32_t next = Skeleton::kNoNode;
+    for (std::uint32_t u : adj[v]) {
+      if (u != prev) next = u;
+    }
+    prev = v;
+    v = next;
+    if (xs.size() > sk.nodes.size()) break;  // not a path
+  }
+  return xs;
+}
+
+// The largest step back (towards lower x) along the path.
+double LargestStepBack(const std::vector<double>& xs) {
+  double back = 0;
+  for (std::size_t k = 1; k < xs.size(); ++k) back = std::max(back, xs[k - 1] - xs[k]);
+  return back;
+}
+
+TEST(EmbedReebGraph, BranchesDoNotFoldBackAtTheirTips) {
+  const FlatEndCase c(true);
+  auto folded = c.Embed(true, nullptr, false);
+  ASSERT_TRUE(folded.ok()) << folded.status();
+  // Without the fold trim the path starts at the third slab's node and runs
+  // back to the flat end before it goes on along the tube.
+  const std::vector<double> before = XAlongPath(*folded);
+  ASSERT_EQ(before.size(), folded->nodes.size());
+  EXPECT_GT(LargestStepBack(before), 0.2);
+  auto sk = c.Embed(true);
+  ASSERT_TRUE(sk.ok()) << sk.status();
+  const std::vector<double> after = XAlongPath(*sk);
+  ASSERT_EQ(after.size(), sk->nodes.size());
+  // With it the path goes one way along the tube.
+  EXPECT_LT(LargestStepBack(after), 0.05);
+  // Only the fold goes: the path still starts in the first slabs, at the
+  // flat end (the capped trim ran before the fold trim, on the third slab's
+  // ring, and does not run again), and reaches the rounded end.
+  const std::array<Vec3, 2> ends = Ends(*sk);
+  EXPECT_LE(ends[0][0], 0.5);
+  EXPECT_GE(ends[1][0], 6.0);
+  double weight = 0;
+  for (const SkeletonNode& n : sk->nodes) weight += n.weight;
+  EXPECT_EQ(weight, static_cast<double>(c.pos.size()));
+  for (std::uint32_t l : sk->point_labels) EXPECT_LT(l, sk->nodes.size());
+  // A path in the order of its slabs has no fold, so nothing more is trimmed
+  // than the capped tips.
+  const FlatEndCase straight;
+  auto capped_only = straight.Embed(true, nullptr, false);
+  auto both = straight.Embed(true);
+  ASSERT_TRUE(capped_only.ok() && both.ok());
+  EXPECT_EQ(both->nodes.size(), capped_only->nodes.size());
 }
 
 TEST(EmbedReebGraph, MapsEachReebNodeToTheSkeletonNodeHoldingItsSamples) {

@@ -51,6 +51,15 @@ struct EmbeddingOptions {
   // inwards. Branches are shortened, never removed. Needs medial_nodes.
   // Valid: true / false.
   bool trim_capped_tips = true;
+  // Beyond the paper: a branch that folds back at its end (near the tip,
+  // nodes that lie ahead of a node up to four further in by more than a
+  // quarter of their cross-section radius: the medial points of a broad or
+  // flat end's oblique first slabs, moved up the limb past its first whole
+  // cross-sections) has those nodes trimmed, with every node before them,
+  // after the capped tips are; the tip moves back by at most the new tip's
+  // cross-section radius. Branches are shortened, never removed. Needs
+  // medial_nodes. Valid: true / false.
+  bool trim_folded_tips = true;
 };
 
 // EmbedReebGraph: one node per alive Reeb node at the point-weighted centroid
