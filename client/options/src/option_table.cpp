@@ -100,6 +100,8 @@ const std::vector<OptionInfo>& OptionTable() {
        OGSKEL_OPTION_FIELD(embedding.bend_edges), "edges that leave the shape go through an inside point"},
       {"embedding.trim_capped_tips", "embedding_trim_capped_tips", OptionType::kBool,
        OGSKEL_OPTION_FIELD(embedding.trim_capped_tips), "branches end a limb's last inscribed ball from a flat end"},
+      {"embedding.trim_folded_tips", "embedding_trim_folded_tips", OptionType::kBool,
+       OGSKEL_OPTION_FIELD(embedding.trim_folded_tips), "branches do not fold back at their tips"},
       {"compute_labels", "compute_labels", OptionType::kBool, OGSKEL_OPTION_FIELD(compute_labels),
        "label each point with the node that absorbed it", "return_labels", true},
   };
