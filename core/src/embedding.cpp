@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "absl/status/status.h"
@@ -434,22 +435,30 @@ void TrimFoldedTips(const WorkingPoints& points, const ReebGraph& reeb, const st
   constexpr double kFoldSlack = 0.25;
   constexpr double kFoldReach = 2;
   std::vector<std::uint32_t>& h = *heir;
-  auto across = [&](std::uint32_t x) {
-    return reeb.members(x).size() < sample_geometry::kCrossSectionSamples
-               ? -1.0
-               : CrossSectionRadius(points, reeb.members(x));
-  };
+  // Per chain index: the node's cross-section radius, -1 for a scrap, NaN
+  // until asked for.
+  std::vector<double> radius_at;
   for (std::uint32_t tip : reeb.Nodes()) {
     if (reeb.neighbors(tip).size() != 1) continue;
     const TipBranch b = BranchFromTip(reeb, tip, h);
     const std::vector<std::uint32_t>& chain = b.chain;
     if (b.first + 2 >= chain.size()) continue;
+    // Both loops below ask for the same nodes' radii: each is computed once.
+    radius_at.assign(chain.size(), std::numeric_limits<double>::quiet_NaN());
+    auto across = [&](std::size_t k) {
+      if (std::isnan(radius_at[k])) {
+        const std::vector<std::uint32_t>& m = reeb.members(chain[k]);
+        radius_at[k] =
+            m.size() < sample_geometry::kCrossSectionSamples ? -1.0 : CrossSectionRadius(points, m);
+      }
+      return radius_at[k];
+    };
     const Vec3 far = place[b.junction != kNone ? b.junction : chain.back()].position;
     const Vec3 end = place[chain[b.first]].position;
     // new_tip: the first node to keep (every one before it folds back).
     std::size_t new_tip = b.first;
     for (std::size_t k = b.first; k + 1 < chain.size(); ++k) {
-      const double radius = across(chain[k]);
+      const double radius = across(k);
       if (radius < 0) continue;
       if (geometry::Distance(end, place[chain[k]].position) > kFoldReach * radius) break;
       const double ahead = geometry::Distance(place[chain[k]].position, far) + kFoldSlack * radius;
@@ -462,7 +471,7 @@ void TrimFoldedTips(const WorkingPoints& points, const ReebGraph& reeb, const st
     // lie within, and outside the junction's ball.
     for (; new_tip > b.first; --new_tip) {
       const std::uint32_t t = chain[new_tip];
-      const double radius = across(t);
+      const double radius = across(new_tip);
       if (radius < 0) continue;
       if (b.junction != kNone &&
           geometry::Distance(place[t].position, place[b.junction].position) <= place[b.junction].radius) {
