@@ -66,15 +66,20 @@ class CodesTest : public ServerTest {
     return log_;
   }
 
+  // ScrapeOnce: one scrape of /metrics, parsed.
+  absl::StatusOr<Samples> ScrapeOnce() {
+    absl::StatusOr<std::string> text = HttpGet(server_->metrics_port(), "/metrics");
+    if (!text.ok()) return text.status();
+    return Samples::Parse(*text);
+  }
+
   // ScrapeUntil scrapes /metrics until `done` holds for the scrape (a failed
   // one included: `done` decides what it means), or false after 30 s. `last`
   // gets the last samples scraped (none for a failed scrape).
   bool ScrapeUntil(const std::function<bool(const absl::StatusOr<Samples>&)>& done, Samples* last = nullptr) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     for (;;) {
-      absl::StatusOr<std::string> text = HttpGet(server_->metrics_port(), "/metrics");
-      absl::StatusOr<Samples> scrape =
-          text.ok() ? absl::StatusOr<Samples>(Samples::Parse(*text)) : absl::StatusOr<Samples>(text.status());
+      absl::StatusOr<Samples> scrape = ScrapeOnce();
       const bool ok = done(scrape);
       if (last) *last = scrape.ok() ? *std::move(scrape) : Samples{};
       if (ok) return true;
@@ -99,13 +104,9 @@ class CodesTest : public ServerTest {
         &s);
     EXPECT_TRUE(idle) << "calls stayed in flight";
     if (!idle) return s;
-    ScrapeUntil(
-        [](const absl::StatusOr<Samples>& x) {
-          EXPECT_TRUE(x.ok()) << x.status();
-          return true;
-        },
-        &s);
-    return s;
+    absl::StatusOr<Samples> again = ScrapeOnce();
+    EXPECT_TRUE(again.ok()) << again.status();
+    return again.ok() ? *std::move(again) : Samples{};
   }
 
   // WaitServerHasTheCall scrapes until the server serves a call (with no
