@@ -327,6 +327,8 @@ absl::StatusOr<ReebGraph> BuildReebGraph(const WorkingPoints& points, const Neig
   }
   ReebGraph out;
   out.slab = reeb.slab;
+  out.slab_phase = options.slab_phase;
+  out.distance = std::move(dist);
   for (std::uint32_t v = 0; v < members.size(); ++v) out.AddNode(std::move(members[v]), reeb.level(v));
   std::vector<std::pair<std::uint32_t, std::uint32_t>> edges;
   for (std::uint32_t i = 0; i < n; ++i) {

@@ -100,6 +100,12 @@ class ReebGraph {
 
   static constexpr std::uint32_t kNone = 0xffffffffu;
   double slab = 1;  // slab thickness in input units
+  double slab_phase = 0;  // ReebGraphOptions::slab_phase
+  // Per sample: the geodesic distance whose slabs give the levels (a sample
+  // at distance d has level floor(d / slab + slab_phase)); infinite for
+  // samples in no node. RevealHiddenLoops (reeb_cleanup.h) reads where in its
+  // slab a sample lies.
+  std::vector<double> distance;
   // Tips of the branches PruneSpurs left for the skeleton-level test
   // (SpurOptions::defer_thin_limbs, reeb_cleanup.h), by node id.
   std::vector<std::uint32_t> deferred_tips;
