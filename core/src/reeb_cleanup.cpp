@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <queue>
@@ -317,6 +318,44 @@ double Facing(const std::vector<Vec3>& inward, const std::vector<std::uint32_t>&
   return std::min(towards(a, 1), towards(b, -1));
 }
 
+// How closed the scan is: the median winding number at piece centroids
+// (inside the shape) is about 1 for a closed scan and 0.5 for a one-sided
+// one; "inside" is judged relative to it.
+double ClosedShare(const WorkingPoints& points, const ReebGraph& r, const WindingNumber& winding) {
+  const std::vector<std::uint32_t> nodes = r.Nodes();
+  std::vector<double> w;
+  const std::size_t step = std::max<std::size_t>(1, nodes.size() / 64);
+  for (std::size_t t = 0; t < nodes.size(); t += step) {
+    w.push_back(winding.At(Centroid(points, r.members(nodes[t]))));
+  }
+  return ClampedMedian(std::move(w));
+}
+
+// The least winding number along the middle of the segment c0 .. c1 (from
+// 0.2 to 0.8 of the way): inside the shape all along it when this is high.
+double LeastWindingBetween(const WindingNumber& winding, const Vec3& c0, const Vec3& c1) {
+  double inside = std::numeric_limits<double>::infinity();
+  for (int t = 0; t <= 6; ++t) {
+    const double f = 0.2 + 0.1 * t;
+    inside = std::min(inside, winding.At(geometry::Add(c0, geometry::Scale(geometry::Sub(c1, c0), f))));
+  }
+  return inside;
+}
+
+// Gaps are judged against the local spacing: sampling is sparser near a
+// scan's boundary (a one-sided view's silhouette), and so are its gaps. The
+// median spacing of the two pieces' samples, at least the scan's.
+double LocalSpacing(const NeighborGraph& graph, const std::vector<std::uint32_t>& a,
+                    const std::vector<std::uint32_t>& b) {
+  std::vector<double> sp;
+  for (const std::vector<std::uint32_t>* piece : {&a, &b}) {
+    for (std::uint32_t smp : *piece) sp.push_back(graph.spacing[smp]);
+  }
+  if (sp.empty()) return graph.median_spacing;
+  std::nth_element(sp.begin(), sp.begin() + sp.size() / 2, sp.end());
+  return std::max(graph.median_spacing, sp[sp.size() / 2]);
+}
+
 absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& graph,
                            const LoopOptions& options, ReebGraph* reeb, RunControl* control,
                            SurfaceSides* sides) {
@@ -326,19 +365,7 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
   if (!sides) sides = &own.emplace(points, graph);
   const std::vector<Vec3>& inward = sides->Inward(r);
   const WindingNumber& winding = sides->Winding(r);
-  // How closed the scan is: the median winding number at piece centroids
-  // (inside the shape) is about 1 for a closed scan and 0.5 for a one-sided
-  // one; "inside" is judged relative to it.
-  double closed = 1;
-  {
-    const std::vector<std::uint32_t> nodes = r.Nodes();
-    std::vector<double> w;
-    const std::size_t step = std::max<std::size_t>(1, nodes.size() / 64);
-    for (std::size_t t = 0; t < nodes.size(); t += step) {
-      w.push_back(winding.At(Centroid(points, r.members(nodes[t]))));
-    }
-    closed = ClampedMedian(std::move(w));
-  }
+  const double closed = ClosedShare(points, r, winding);
   // Loops judged real, by their path and the sizes of its nodes (a merge
   // elsewhere leaves them as they were; one that touches them changes a size).
   std::set<std::vector<std::uint64_t>> kept;
@@ -369,17 +396,9 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
           widest = {x, y};
         }
       }
-      // Gaps are judged against the local spacing: sampling is sparser near a
-      // scan's boundary (a one-sided view's silhouette), and so are its gaps.
-      double local = graph.median_spacing;
-      if (widest.first != kNone) {
-        std::vector<double> sp;
-        for (std::uint32_t x : {widest.first, widest.second}) {
-          for (std::uint32_t smp : r.members(x)) sp.push_back(graph.spacing[smp]);
-        }
-        std::nth_element(sp.begin(), sp.begin() + sp.size() / 2, sp.end());
-        local = std::max(local, sp[sp.size() / 2]);
-      }
+      const double local = widest.first == kNone
+                               ? graph.median_spacing
+                               : LocalSpacing(graph, r.members(widest.first), r.members(widest.second));
       bool spurious = width < options.min_width * local;
       // A gap between two scraps is no tunnel's: each branch of a tunnel is a
       // tube, whose pieces are whole cross-sections.
@@ -401,12 +420,7 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
         c1 = Centroid(points, r.members(widest.second));
       }
       if (!spurious && widest.first != kNone) {
-        double inside = 1e300;
-        for (int t = 0; t <= 6; ++t) {
-          const double f = 0.2 + 0.1 * t;
-          inside = std::min(inside, winding.At(geometry::Add(c0, geometry::Scale(geometry::Sub(c1, c0), f))));
-        }
-        spurious = inside > options.inside_winding * closed;
+        spurious = LeastWindingBetween(winding, c0, c1) > options.inside_winding * closed;
       }
       // A hole in a closed scan's surface that cuts a cross-section into two
       // arcs, too wide for the winding number to see (the segment between
@@ -468,6 +482,177 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
         }
       }
       changed = true;
+      break;
+    }
+  }
+  return absl::OkStatus();
+}
+
+namespace {
+
+// The parts of piece v's samples in each half of its slab: connected
+// components of the neighbour graph within the half, largest first (ties: in
+// the order of their first sample among v's members). `upper_half`: per
+// sample, whether it lies in the half of its slab farther from the source.
+using HalfSlabParts = std::array<std::vector<std::vector<std::uint32_t>>, 2>;  // [0] lower half, [1] upper
+HalfSlabParts SplitByHalves(const NeighborGraph& graph, const ReebGraph& r, std::uint32_t v,
+                            const std::vector<char>& upper_half, const std::vector<std::uint32_t>& node_of,
+                            std::vector<char>& seen) {
+  HalfSlabParts out;
+  for (std::uint32_t start : r.members(v)) {
+    if (seen[start]) continue;
+    const char half = upper_half[start];
+    std::vector<std::uint32_t> part{start};
+    seen[start] = 1;
+    for (std::size_t head = 0; head < part.size(); ++head) {
+      const std::uint32_t x = part[head];
+      for (std::uint32_t e = graph.offset[x]; e < graph.offset[x + 1]; ++e) {
+        const std::uint32_t y = graph.neighbor[e];
+        if (node_of[y] == v && !seen[y] && upper_half[y] == half) {
+          seen[y] = 1;
+          part.push_back(y);
+        }
+      }
+    }
+    out[half].push_back(std::move(part));
+  }
+  for (std::uint32_t smp : r.members(v)) seen[smp] = 0;
+  for (auto& p : out) {
+    std::stable_sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.size() > b.size(); });
+  }
+  return out;
+}
+
+// The length of a piece's mean inward normal: 0 for a whole ring, whose
+// normals cancel, 2 / pi for a half ring, 1 for a flat patch.
+double MeanInwardLength(const std::vector<Vec3>& inward, const std::vector<std::uint32_t>& piece) {
+  Vec3 sum{0, 0, 0};
+  for (std::uint32_t s : piece) sum = geometry::Add(sum, inward[s]);
+  return piece.empty() ? 0 : geometry::Norm(sum) / static_cast<double>(piece.size());
+}
+// A part of a half slab is a tube's cross-section when it is more than half a
+// ring: its mean inward normal is shorter than a half ring's.
+constexpr double kHalfRingInward = 2 / std::numbers::pi;
+
+std::size_t CountCrossSections(const std::vector<std::vector<std::uint32_t>>& parts) {
+  std::size_t n = 0;
+  for (const auto& p : parts) n += p.size() >= kCrossSectionSamples;
+  return n;
+}
+
+// The Reeb nodes, other than v, that a part's samples have neighbour-graph
+// edges to, among `allowed` (v's neighbours on the far side of the half).
+std::set<std::uint32_t> Reached(const NeighborGraph& graph, const std::vector<std::uint32_t>& part,
+                                const std::vector<std::uint32_t>& node_of,
+                                const std::set<std::uint32_t>& allowed) {
+  std::set<std::uint32_t> out;
+  for (std::uint32_t x : part) {
+    for (std::uint32_t e = graph.offset[x]; e < graph.offset[x + 1]; ++e) {
+      const std::uint32_t u = node_of[graph.neighbor[e]];
+      if (allowed.count(u)) out.insert(u);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+absl::Status RevealHiddenLoops(const WorkingPoints& points, const NeighborGraph& graph,
+                               const LoopOptions& options, ReebGraph* reeb, RunControl* control,
+                               SurfaceSides* sides) {
+  if (!options.reveal_hidden) return absl::OkStatus();
+  ReebGraph& r = *reeb;
+  if (r.distance.size() != points.size()) {
+    return absl::InvalidArgumentError("RevealHiddenLoops needs the Reeb graph's geodesic distances");
+  }
+  // The run's normals when SimplifyLoops computed them; else this pass's own,
+  // so that a piece judged here and left whole changes nothing downstream
+  // (the embedding orients its normals on the cleaned-up graph).
+  std::optional<SurfaceSides> own;
+  SurfaceSides* judge = sides && sides->has_inward() ? sides : nullptr;
+  double closed = -1;  // ClosedShare, on first need
+  std::vector<std::uint32_t> node_of = NodeOfSample(r, points.size());
+  std::vector<char> upper_half(points.size(), 0), seen(points.size(), 0);
+  for (std::uint32_t v : r.Nodes()) {
+    for (std::uint32_t smp : r.members(v)) {
+      const double within = r.distance[smp] / r.slab + r.slab_phase - static_cast<double>(r.level(v));
+      upper_half[smp] = within >= 0.5;
+    }
+  }
+  for (std::uint32_t v : r.Nodes()) {
+    if (control && control->cancelled()) return Cancelled();
+    if (r.members(v).size() < 3 * kCrossSectionSamples) continue;
+    HalfSlabParts halves = SplitByHalves(graph, r, v, upper_half, node_of, seen);
+    for (const bool upper : {true, false}) {
+      std::vector<std::vector<std::uint32_t>>& parts = halves[upper];
+      if (CountCrossSections(parts) != 2 || CountCrossSections(halves[!upper]) != 1) continue;
+      std::vector<std::uint32_t>& a = parts[0];
+      std::vector<std::uint32_t>& b = parts[1];
+      std::sort(a.begin(), a.end());
+      std::sort(b.begin(), b.end());
+      // Both parts reach one and the same piece beyond their half.
+      std::set<std::uint32_t> beyond;
+      for (std::uint32_t u : r.neighbors(v)) {
+        if (upper ? r.level(u) > r.level(v) : r.level(u) < r.level(v)) beyond.insert(u);
+      }
+      const std::set<std::uint32_t> from_a = Reached(graph, a, node_of, beyond);
+      const std::set<std::uint32_t> from_b = Reached(graph, b, node_of, beyond);
+      std::vector<std::uint32_t> common;
+      std::set_intersection(from_a.begin(), from_a.end(), from_b.begin(), from_b.end(),
+                            std::back_inserter(common));
+      if (common.size() != 1) continue;
+      // The hole between them: SimplifyLoops' tests for a tunnel.
+      if (MinDistance(points, a, b) < options.min_width * LocalSpacing(graph, a, b)) continue;
+      if (!judge) judge = &own.emplace(points, graph);
+      const WindingNumber& winding = judge->Winding(r);
+      if (closed < 0) closed = ClosedShare(points, r, winding);
+      if (closed < kClosedScan) return absl::OkStatus();
+      const Vec3 ca = Centroid(points, a), cb = Centroid(points, b);
+      if (LeastWindingBetween(winding, ca, cb) > options.inside_winding * closed) continue;
+      const std::vector<Vec3>& inward = judge->Inward(r);
+      if (std::abs(Facing(inward, a, ca, b, cb)) > options.facing_arcs) continue;
+      if (MeanInwardLength(inward, a) >= kHalfRingInward || MeanInwardLength(inward, b) >= kHalfRingInward) {
+        continue;
+      }
+      // Split: the two parts become nodes, the rest of v another. The rest
+      // keeps v's edges but the one to the piece beyond, which the parts take
+      // instead, with one each to the rest: exactly one more cycle. Both
+      // parts must touch the rest.
+      const std::uint32_t far = common[0];
+      std::vector<char> in_ab(points.size(), 0);  // splits are rare: a mask per split
+      for (const std::vector<std::uint32_t>* part : {&a, &b}) {
+        for (std::uint32_t smp : *part) in_ab[smp] = 1;
+      }
+      auto touches_rest = [&](const std::vector<std::uint32_t>& part) {
+        for (std::uint32_t smp : part) {
+          for (std::uint32_t e = graph.offset[smp]; e < graph.offset[smp + 1]; ++e) {
+            const std::uint32_t y = graph.neighbor[e];
+            if (node_of[y] == v && !in_ab[y]) return true;
+          }
+        }
+        return false;
+      };
+      if (!touches_rest(a) || !touches_rest(b)) continue;
+      std::vector<std::uint32_t> rest;
+      for (std::uint32_t smp : r.members(v)) {
+        if (!in_ab[smp]) rest.push_back(smp);
+      }
+      const std::vector<std::uint32_t> old_neighbors = r.neighbors(v);
+      const std::vector<std::uint32_t> absorbed = r.absorbed(v);
+      const std::int64_t level = r.level(v);
+      r.Remove(v, kNone);
+      const std::uint32_t na = r.AddNode(a, level), nb = r.AddNode(b, level);
+      const std::uint32_t nr = r.AddNode(std::move(rest), level, absorbed);
+      for (std::uint32_t id : {na, nb, nr}) {
+        for (std::uint32_t smp : r.members(id)) node_of[smp] = id;
+      }
+      for (std::uint32_t u : old_neighbors) {
+        if (u != far) r.AddEdge(nr, u);
+      }
+      for (std::uint32_t part : {na, nb}) {
+        r.AddEdge(part, nr);
+        r.AddEdge(part, far);
+      }
       break;
     }
   }

@@ -115,6 +115,9 @@ absl::StatusOr<Skeleton> RunReeb(PointCloudView cloud, const SkeletonizeOptions&
   // the 1M dragon, building the winding number again about 2 %).
   SurfaceSides sides(*points, *graph);
   if (absl::Status s = SimplifyLoops(*points, *graph, options.loops, &*reeb, control, &sides); !s.ok()) return s;
+  if (absl::Status s = RevealHiddenLoops(*points, *graph, options.loops, &*reeb, control, &sides); !s.ok()) {
+    return s;
+  }
   if (absl::Status s = BridgeGaps(*points, *graph, options.bridges, &*reeb, control); !s.ok()) return s;
   if (absl::Status s = PruneSpurs(*points, options.spurs, &*reeb, control); !s.ok()) return s;
   stats.reduced_vertices = reeb->Nodes().size();

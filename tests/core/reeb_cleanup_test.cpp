@@ -1,7 +1,8 @@
 // The clean-up passes (reeb_cleanup.h), each on a tiny hand-built Reeb graph
 // over a hand-made sample set (tubes sampled ring by ring): a spur pruned and a
 // long branch kept; a small loop across a sampling gap merged and a wide
-// tunnel kept; two touching tubes (an X) split, also where they bend; two
+// tunnel kept; a tunnel inside one slab piece revealed; two touching tubes
+// (an X) split, also where they bend; two
 // components bridged across a small gap and not across a large one.
 #include "ogskel/core/reeb_cleanup.h"
 
@@ -693,6 +694,181 @@ TEST(SimplifyLoops, TwoSeparateTubesCloseTogetherAreNotFused) {
   }
 }
 
+// ---- RevealHiddenLoops -----------------------------------------------------------
+
+// A thin tube of radius r along y at x = cx, z = 0, from y0 to y1: rings
+// every 0.1 in y, samples about 0.1 apart around them (tag `tag`).
+void AddRung(Samples& s, int tag, double cx, double r, double y0, double y1) {
+  const int around = std::max(6, static_cast<int>(std::lround(2 * kPi * r / 0.1)));
+  for (int i = 0; y0 + 0.1 * i <= y1 + 1e-9; ++i) {
+    for (int k = 0; k < around; ++k) {
+      const double t = 2 * kPi * k / around;
+      s.pos.push_back({cx + r * std::cos(t), y0 + 0.1 * i, r * std::sin(t)});
+      s.tag.push_back(tag);
+    }
+  }
+}
+
+// Two tubes along x at y = -+d (tags 0, 1), levels 1 wide in x, joined by
+// two thin rungs (tag 2) across the gap: one at x = 9.2 (in the lower half of
+// level 9), one at x = 10.25 (level 10). Between them lies a tunnel, x 9.4 ..
+// 10.05, that no level holds apart: levels 9 and 10 are one piece each, and
+// the Reeb graph is a tree (two tubes merging into them and parting after).
+// Only the upper half of level 9 holds the two tubes apart.
+struct HiddenTunnel {
+  Hand h;
+  std::uint32_t level9 = 0;
+  // `keep` thins the tubes' samples (AddTube's).
+  explicit HiddenTunnel(double d, const std::function<bool(double, double)>& keep = nullptr) {
+    // Jittered (as ArcsOfAHoleThatFaceEachOtherAreMerged): on the grid the
+    // scan does not count as closed.
+    AddTube(h.samples, 0, {0, -d, 0}, {1, 0, 0}, 0, 20, keep, 0.8);
+    AddTube(h.samples, 1, {0, d, 0}, {1, 0, 0}, 0, 20, keep, 0.8);
+    const double surface = d - 1;  // the tubes' surfaces lie at y = -+surface
+    AddRung(h.samples, 2, 9.2, 0.2, -surface - 0.02, surface + 0.02);
+    AddRung(h.samples, 2, 10.25, 0.2, -surface - 0.02, surface + 0.02);
+    h.Finish();
+    const std::vector<std::uint32_t> both =
+        BuildTwoTubeReeb(h, 1, [](int level, double, double) { return level == 9 || level == 10; });
+    level9 = both.front();
+    h.reeb.distance.resize(h.points.size());
+    for (std::size_t i = 0; i < h.points.size(); ++i) h.reeb.distance[i] = h.points.position[i][0];
+  }
+};
+
+TEST(RevealHiddenLoops, ATunnelInsideOneSlabPieceBecomesALoop) {
+  HiddenTunnel c(2);  // tube surfaces 2 apart: 20 spacings
+  ASSERT_TRUE(c.h.reeb.FindLoops().empty());
+  ASSERT_EQ(c.h.reeb.level(c.level9), 9);
+  const std::size_t nodes = c.h.reeb.Nodes().size();
+  auto in_nodes = [&] {
+    std::vector<int> count(c.h.points.size(), 0);
+    for (std::uint32_t v : c.h.reeb.Nodes()) {
+      for (std::uint32_t s : c.h.reeb.members(v)) ++count[s];
+    }
+    return count;
+  };
+  const std::vector<int> before = in_nodes();
+  ASSERT_TRUE(RevealHiddenLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, nullptr).ok());
+  EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  EXPECT_EQ(c.h.reeb.Nodes().size(), nodes + 2);
+  EXPECT_FALSE(c.h.reeb.alive(c.level9));
+  // The two new pieces: each tube's part of level 9's upper half, whole.
+  std::size_t parts = 0;
+  for (std::uint32_t v : c.h.reeb.Nodes()) {
+    if (c.h.reeb.level(v) != 9) continue;
+    std::set<int> tags;
+    bool upper = true;
+    for (std::uint32_t s : c.h.reeb.members(v)) {
+      tags.insert(c.h.samples.tag[s]);
+      upper = upper && c.h.samples.pos[s][0] >= 9.5;
+    }
+    if (tags.size() == 1 && upper) {
+      ++parts;
+      EXPECT_NE(*tags.begin(), 2);
+      EXPECT_GE(c.h.reeb.members(v).size(), 4u * 63u);  // 5 rings, jittered across the half's bounds
+      EXPECT_EQ(c.h.reeb.neighbors(v).size(), 2u);  // the rest of level 9, and level 10
+    }
+  }
+  EXPECT_EQ(parts, 2u);
+  // Each sample in the node it was in, or in one of the three level 9 is now.
+  EXPECT_EQ(in_nodes(), before);
+}
+
+TEST(RevealHiddenLoops, DisabledTooNarrowOrArcsLeaveThePiece) {
+  {
+    HiddenTunnel c(2);
+    LoopOptions off;
+    off.reveal_hidden = false;
+    ASSERT_TRUE(RevealHiddenLoops(c.h.points, c.h.graph, off, &c.h.reeb, nullptr).ok());
+    EXPECT_TRUE(c.h.reeb.FindLoops().empty());
+    EXPECT_TRUE(c.h.reeb.alive(c.level9));
+  }
+  {
+    // Tube surfaces 0.28 apart (2 spacings, under min_width's 2.5): a gap the
+    // sampling cannot resolve.
+    HiddenTunnel c(1.14);
+    ASSERT_TRUE(c.h.reeb.FindLoops().empty());
+    ASSERT_TRUE(RevealHiddenLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, nullptr).ok());
+    EXPECT_TRUE(c.h.reeb.FindLoops().empty());
+    EXPECT_TRUE(c.h.reeb.alive(c.level9));
+    // The width test alone refuses it; with it off as well as the others,
+    // the gap would be a loop.
+    LoopOptions width_only, none;
+    width_only.inside_winding = 1;
+    width_only.facing_arcs = 1;
+    none = width_only;
+    none.min_width = 0;
+    HiddenTunnel d(1.14);
+    ASSERT_TRUE(RevealHiddenLoops(d.h.points, d.h.graph, width_only, &d.h.reeb, nullptr).ok());
+    EXPECT_TRUE(d.h.reeb.FindLoops().empty());
+    HiddenTunnel e(1.14);
+    ASSERT_TRUE(RevealHiddenLoops(e.h.points, e.h.graph, none, &e.h.reeb, nullptr).ok());
+    EXPECT_EQ(e.h.reeb.FindLoops().size(), 1u);
+  }
+  {
+    // One tube with a hole in its surface across the upper half of level 9
+    // (two strips of 14 samples missing): there the piece is two arcs of one
+    // ring, and the space between them is the tube's inside.
+    Hand h;
+    AddTube(h.samples, 0, {0, 0, 0}, {1, 0, 0}, 0, 20,
+            [](double x, double t) { return !(x >= 9.5 - 1e-9 && x < 10 - 1e-9 && Slit(t, 7)); }, 0.8);
+    h.Finish();
+    h.reeb.slab = 1;
+    std::uint32_t prev = ReebGraph::kNone, level9 = ReebGraph::kNone;
+    for (int level = 0; level < 20; ++level) {
+      const std::uint32_t v = h.Node(level, [&](std::uint32_t i) {
+        const double x = h.samples.pos[i][0];
+        return x >= level - 1e-9 && x < level + 1 - 1e-9;
+      });
+      if (prev != ReebGraph::kNone) h.reeb.AddEdge(prev, v);
+      if (level == 9) level9 = v;
+      prev = v;
+    }
+    h.reeb.distance.resize(h.points.size());
+    for (std::size_t i = 0; i < h.points.size(); ++i) h.reeb.distance[i] = h.points.position[i][0];
+    const ReebGraph original = h.reeb;
+    ASSERT_TRUE(RevealHiddenLoops(h.points, h.graph, LoopOptions{}, &h.reeb, nullptr).ok());
+    EXPECT_TRUE(h.reeb.FindLoops().empty());
+    EXPECT_TRUE(h.reeb.alive(level9));
+    // Refused with the winding test off, and with the facing test off.
+    LoopOptions no_winding, no_facing;
+    no_winding.inside_winding = 1;
+    no_facing.facing_arcs = 1;
+    for (const LoopOptions& o : {no_winding, no_facing}) {
+      ReebGraph r = original;
+      ASSERT_TRUE(RevealHiddenLoops(h.points, h.graph, o, &r, nullptr).ok());
+      EXPECT_TRUE(r.FindLoops().empty());
+    }
+  }
+  {
+    // The tunnel again, but at it (x 9.5 .. 10) the tubes keep only the top
+    // 140 degrees of their rings: the two parts are arcs, not cross-sections,
+    // and their mean inward normals are longer than a half ring's. With the
+    // winding and facing tests off they are still refused; whole rings are
+    // not.
+    LoopOptions lax;
+    lax.inside_winding = 1;
+    lax.facing_arcs = 1;
+    HiddenTunnel arcs(2, [](double x, double t) {
+      const bool at_tunnel = x >= 9.5 - 1e-9 && x < 10 - 1e-9;
+      return !at_tunnel || std::abs(t - kPi / 2) <= 70 * kPi / 180;  // AddTube's angle pi / 2 lies at +z
+    });
+    ASSERT_TRUE(RevealHiddenLoops(arcs.h.points, arcs.h.graph, lax, &arcs.h.reeb, nullptr).ok());
+    EXPECT_TRUE(arcs.h.reeb.FindLoops().empty());
+    HiddenTunnel rings(2);
+    ASSERT_TRUE(RevealHiddenLoops(rings.h.points, rings.h.graph, lax, &rings.h.reeb, nullptr).ok());
+    EXPECT_EQ(rings.h.reeb.FindLoops().size(), 1u);
+  }
+}
+
+TEST(RevealHiddenLoops, NeedsTheGeodesicDistances) {
+  HiddenTunnel c(2);
+  c.h.reeb.distance.clear();
+  EXPECT_EQ(RevealHiddenLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, nullptr).code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
 // ---- SplitKisses -----------------------------------------------------------------
 
 // The Reeb graph of two tubes that touch for x in 8.6 .. 11.4, joined at the
@@ -844,6 +1020,10 @@ TEST(ReebCleanup, Cancelled) {
             absl::StatusCode::kCancelled);
   EXPECT_EQ(SimplifyLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, &control).code(),
             absl::StatusCode::kCancelled);
+  HiddenTunnel hidden(2);
+  EXPECT_EQ(
+      RevealHiddenLoops(hidden.h.points, hidden.h.graph, LoopOptions{}, &hidden.h.reeb, &control).code(),
+      absl::StatusCode::kCancelled);
   BridgeCase b({{0, 5}, {5.5, 10.5}});
   EXPECT_EQ(BridgeGaps(b.points, b.graph, BridgeOptions{}, &b.r, &control).code(),
             absl::StatusCode::kCancelled);

@@ -78,6 +78,11 @@ struct LoopOptions {
   // ring: 2 / pi), the branches of the suites' tunnels at most 0.14 (whole
   // rings: 0). Valid: 0 .. 1; 1 turns the test off.
   double facing_arcs = 0.25;
+  // Beyond the paper: RevealHiddenLoops runs (below). On realmesh.py's twelve
+  // samplings (three seeds x four slab phases) 779 of 924 cases pass against
+  // 775 without it: 4 of the elephant's loops gained, none lost
+  // (bench/RESULTS.md).
+  bool reveal_hidden = true;
 };
 // `sides`: the run's inward normals and winding number (Skeletonize's,
 // shared with EmbedReebGraph), computed there on first use (only when the
@@ -85,6 +90,33 @@ struct LoopOptions {
 absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& graph,
                            const LoopOptions& options, ReebGraph* reeb, RunControl* control,
                            SurfaceSides* sides = nullptr);
+
+// A tunnel whose extent along the geodesic distance is under about a slab,
+// however wide it is across, lies inside one slab piece, and the Reeb graph
+// has no loop for it: the piece holds both of its sides, joined where the
+// tunnel ends (realmesh's elephant under noise: the wider of the two handles
+// by its trunk has its branches apart at one level of the clean scan, and at
+// none of the noisy one, whose slabs are a fifth thicker). RevealHiddenLoops
+// looks at each piece by the halves of its slab. Where one half is one part
+// and the other half two parts of at least 16 samples each, both reaching
+// the same piece beyond that half, the two parts go round a hole inside the
+// piece. When that hole passes SimplifyLoops' tests for a tunnel (wider than
+// min_width spacings, outside the shape by the winding number) and both
+// parts are whole cross-sections (each one's mean inward normal shorter than
+// a half ring's, 2 / pi, and the two not facing one way by more than
+// facing_arcs), the two parts become nodes of their own at the piece's level,
+// between the rest of the piece and the piece beyond: exactly one more loop.
+// Closed scans only (SimplifyLoops' `closed` of at least 0.9): in a one-sided
+// view every cross-section is open, and its halves' parts are arcs. Runs
+// after SimplifyLoops, which would judge the new loop by same-level pairs
+// that do not exist here. `sides`: the run's normals when SimplifyLoops
+// computed them; otherwise the pass computes its own (only when a piece has
+// two such parts wide enough apart), so that a piece left whole changes
+// nothing downstream. No-op when options.reveal_hidden is false;
+// InvalidArgument when the Reeb graph has no geodesic distances.
+absl::Status RevealHiddenLoops(const WorkingPoints& points, const NeighborGraph& graph,
+                               const LoopOptions& options, ReebGraph* reeb, RunControl* control,
+                               SurfaceSides* sides = nullptr);
 
 // A hole in the scan that cuts a limb all the way round, or a gap of missing
 // data, leaves a piece of the shape as its own component. BridgeGaps joins
