@@ -88,6 +88,12 @@ struct Hand {
     EXPECT_TRUE(g.ok()) << g.status();
     if (g.ok()) graph = *std::move(g);
   }
+  // The Reeb graph's geodesic distances for shapes along x from x = 0: each
+  // sample's x (RevealHiddenLoops reads them).
+  void DistanceAlongX() {
+    reeb.distance.resize(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) reeb.distance[i] = points.position[i][0];
+  }
   std::uint32_t Node(std::int64_t level, const std::function<bool(std::uint32_t)>& pred) {
     const std::vector<std::uint32_t> m = samples.Where(pred);
     EXPECT_FALSE(m.empty()) << "empty node at level " << level;
@@ -731,8 +737,7 @@ struct HiddenTunnel {
     const std::vector<std::uint32_t> both =
         BuildTwoTubeReeb(h, 1, [](int level, double, double) { return level == 9 || level == 10; });
     level9 = both.front();
-    h.reeb.distance.resize(h.points.size());
-    for (std::size_t i = 0; i < h.points.size(); ++i) h.reeb.distance[i] = h.points.position[i][0];
+    h.DistanceAlongX();
   }
 };
 
@@ -825,8 +830,7 @@ TEST(RevealHiddenLoops, DisabledTooNarrowOrArcsLeaveThePiece) {
       if (level == 9) level9 = v;
       prev = v;
     }
-    h.reeb.distance.resize(h.points.size());
-    for (std::size_t i = 0; i < h.points.size(); ++i) h.reeb.distance[i] = h.points.position[i][0];
+    h.DistanceAlongX();
     const ReebGraph original = h.reeb;
     ASSERT_TRUE(RevealHiddenLoops(h.points, h.graph, LoopOptions{}, &h.reeb, nullptr).ok());
     EXPECT_TRUE(h.reeb.FindLoops().empty());
