@@ -318,6 +318,20 @@ double Facing(const std::vector<Vec3>& inward, const std::vector<std::uint32_t>&
   return std::min(towards(a, 1), towards(b, -1));
 }
 
+// The length of a piece's mean inward normal: 0 for a whole ring, whose
+// normals cancel, 2 / pi for a half ring, 1 for a flat patch.
+double MeanInwardLength(const std::vector<Vec3>& inward, const std::vector<std::uint32_t>& piece) {
+  Vec3 sum{0, 0, 0};
+  for (std::uint32_t s : piece) sum = geometry::Add(sum, inward[s]);
+  return piece.empty() ? 0 : geometry::Norm(sum) / static_cast<double>(piece.size());
+}
+// A piece is a tube's cross-section when it is more than half a ring: its
+// mean inward normal is shorter than a half ring's.
+constexpr double kHalfRingInward = 2 / std::numbers::pi;
+bool IsCrossSection(const std::vector<Vec3>& inward, const std::vector<std::uint32_t>& piece) {
+  return MeanInwardLength(inward, piece) < kHalfRingInward;
+}
+
 // How closed the scan is: the median winding number at piece centroids
 // (inside the shape) is about 1 for a closed scan and 0.5 for a one-sided
 // one; "inside" is judged relative to it.
@@ -432,6 +446,21 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
         spurious = Facing(inward, r.members(widest.first), c0, r.members(widest.second), c1) >
                    options.facing_arcs;
       }
+      // The same when the arcs do not face each other: where a band of the
+      // surface is missing across the shape (two scanner views leave one
+      // between them), a level's curve around the body is cut into arcs that
+      // can lie far apart, with the outside between them. A tunnel's branches
+      // are whole cross-sections, at least at the levels where the scan has
+      // not lost part of them (a hole cuts a branch at a few levels only: at
+      // the widest pair alone, bench/topology_eval's genus-2 shape and window
+      // frame with holes lost loops). So a loop with no level where both
+      // branches are more than half a ring goes round an opening. Closed
+      // scans only, as above: in a one-sided view every piece is an arc.
+      if (!spurious && options.whole_branches && widest.first != kNone && closed >= kClosedScan) {
+        spurious = std::none_of(pairs.begin(), pairs.end(), [&](const auto& pair) {
+          return IsCrossSection(inward, r.members(pair.first)) && IsCrossSection(inward, r.members(pair.second));
+        });
+      }
       if (!spurious) {
         kept.insert(std::move(key));
         continue;
@@ -523,16 +552,6 @@ HalfSlabParts SplitByHalves(const NeighborGraph& graph, const ReebGraph& r, std:
   return out;
 }
 
-// The length of a piece's mean inward normal: 0 for a whole ring, whose
-// normals cancel, 2 / pi for a half ring, 1 for a flat patch.
-double MeanInwardLength(const std::vector<Vec3>& inward, const std::vector<std::uint32_t>& piece) {
-  Vec3 sum{0, 0, 0};
-  for (std::uint32_t s : piece) sum = geometry::Add(sum, inward[s]);
-  return piece.empty() ? 0 : geometry::Norm(sum) / static_cast<double>(piece.size());
-}
-// A part of a half slab is a tube's cross-section when it is more than half a
-// ring: its mean inward normal is shorter than a half ring's.
-constexpr double kHalfRingInward = 2 / std::numbers::pi;
 
 std::size_t CountCrossSections(const std::vector<std::vector<std::uint32_t>>& parts) {
   std::size_t n = 0;
@@ -611,7 +630,7 @@ absl::Status RevealHiddenLoops(const WorkingPoints& points, const NeighborGraph&
       if (LeastWindingBetween(winding, ca, cb) > options.inside_winding * closed) continue;
       const std::vector<Vec3>& inward = judge->Inward(r);
       if (std::abs(Facing(inward, a, ca, b, cb)) > options.facing_arcs) continue;
-      if (MeanInwardLength(inward, a) >= kHalfRingInward || MeanInwardLength(inward, b) >= kHalfRingInward) {
+      if (!IsCrossSection(inward, a) || !IsCrossSection(inward, b)) {
         continue;
       }
       // Split: the two parts become nodes, the rest of v another. The rest

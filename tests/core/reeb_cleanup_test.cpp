@@ -1,9 +1,10 @@
 // The clean-up passes (reeb_cleanup.h), each on a tiny hand-built Reeb graph
 // over a hand-made sample set (tubes sampled ring by ring): a spur pruned and a
 // long branch kept; a small loop across a sampling gap merged and a wide
-// tunnel kept; a tunnel inside one slab piece revealed; two touching tubes
-// (an X) split, also where they bend; two
-// components bridged across a small gap and not across a large one.
+// tunnel kept, and cut where a branch is less than half a ring; a tunnel
+// inside one slab piece revealed; two touching tubes (an X) split, also where
+// they bend; two components bridged across a small gap and not across a
+// large one.
 #include "ogskel/core/reeb_cleanup.h"
 
 #include <algorithm>
@@ -569,19 +570,21 @@ TEST(SimplifyLoops, SharesTheInwardNormalsItComputes) {
 }
 
 TEST(SimplifyLoops, ArcsOfAHoleThatFaceEachOtherAreMerged) {
-  // The same hole with the width and winding tests off: the two pieces are
-  // arcs of one cross-section, open towards each other. Jittered samples,
-  // so that the scan counts as closed (on the grid the median winding number
-  // is 0.77).
+  // The same hole with the width, winding and whole-branch tests off: the
+  // two pieces are arcs of one cross-section, open towards each other.
+  // Jittered samples, so that the scan counts as closed (on the grid the
+  // median winding number is 0.77).
   constexpr int kLength = 20;
   constexpr double kJitter = 0.8;
   LoopOptions facing_only;
   facing_only.min_width = 0;
   facing_only.inside_winding = 1;
+  facing_only.whole_branches = false;
   {
     SlitTube c([](double t) { return Slit(t, 7); }, kLength, kJitter);
     LoopOptions off = facing_only;
     off.facing_arcs = 1;
+    off.whole_branches = false;
     ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, off, &c.h.reeb, nullptr).ok());
     EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u) << "merged with every test off";
   }
@@ -592,7 +595,8 @@ TEST(SimplifyLoops, ArcsOfAHoleThatFaceEachOtherAreMerged) {
   EXPECT_EQ(c.h.reeb.Nodes().size(), static_cast<std::size_t>(kLength));
 }
 
-// The Reeb graph of two tubes (tags 0 and 1) along x, 0 .. 20: levels `width`
+// The Reeb graph of two tubes (tags 0 and 1; samples of negative tags are
+// left out) along x, 0 .. 20: levels `width`
 // wide in x; a level [x0, x1) for which joined(level, x0, x1) holds is one
 // piece holding both tubes' cross-sections, every other level one piece per
 // tube; pieces of neighbouring levels are joined when they hold the same
@@ -606,7 +610,7 @@ std::vector<std::uint32_t> BuildTwoTubeReeb(Hand& h, double width,
     const double x0 = level * width, x1 = x0 + width;
     auto in_level = [&, x0, x1](std::uint32_t i) {
       const double x = h.samples.pos[i][0];
-      return x >= x0 - 1e-9 && x < x1 - 1e-9;
+      return h.samples.tag[i] >= 0 && x >= x0 - 1e-9 && x < x1 - 1e-9;
     };
     std::vector<std::uint32_t> now;
     if (joined(level, x0, x1)) {
@@ -697,6 +701,74 @@ TEST(SimplifyLoops, TwoSeparateTubesCloseTogetherAreNotFused) {
     std::set<int> tags;
     for (std::uint32_t s : c.h.reeb.members(v)) tags.insert(c.h.samples.tag[s]);
     EXPECT_EQ(tags.size(), 1u) << "node " << v << " fuses the tubes";
+  }
+}
+
+// The wide tunnel of TwoTubes(2.5), where tube 1 is seen, between x = x0 and
+// x1, only within an arc of `arc` radians on its far side from tube 0 (the
+// rest of it lies in an opening of the scan). The tubes are one piece at
+// levels 0 and 19 (x < 1 and x >= 19), two at every other level. A third
+// tube far away, a path of its own (tag -1), stands for the rest of a closed
+// scan: with it and jittered samples the scan counts as closed.
+struct TunnelSeenInPart {
+  Hand h;
+  TunnelSeenInPart(double arc, double x0, double x1) {
+    constexpr double kJitter = 0.8;
+    AddTube(h.samples, 0, {0, -2.5, 0}, {1, 0, 0}, 0, 20, nullptr, kJitter);
+    AddTube(h.samples, 1, {0, 2.5, 0}, {1, 0, 0}, 0, 20,
+            [=](double x, double angle) {
+              return x < x0 - 1e-9 || x > x1 - 1e-9 || std::abs(angle - kPi) < arc / 2;
+            },
+            kJitter);
+    AddTube(h.samples, -1, {0, 30, 0}, {1, 0, 0}, 0, 20, nullptr, kJitter);
+    h.Finish();
+    BuildTwoTubeReeb(h, 1, [](int level, double, double) { return level == 0 || level == 19; });
+    std::uint32_t prev = 0;
+    for (int level = 0; level < 20; ++level) {
+      const std::uint32_t v = h.Node(level, [&](std::uint32_t i) {
+        const double x = h.samples.pos[i][0];
+        return h.samples.tag[i] == -1 && x >= level - 1e-9 && x < level + 1 - 1e-9;
+      });
+      if (level > 0) h.reeb.AddEdge(prev, v);
+      prev = v;
+    }
+  }
+};
+
+TEST(SimplifyLoops, ALoopWhoseBranchIsNowhereHalfARingIsAnOpening) {
+  // Tube 1 seen as a third of a ring (mean inward normal 0.83, over a half
+  // ring's 2 / pi) all along the loop: the tunnel's other tests hold (wide,
+  // outside by the winding number, a whole ring on the other side facing
+  // nothing), and the loop is cut.
+  constexpr double kThird = 2 * kPi / 3;
+  {
+    TunnelSeenInPart c(kThird, 1, 19);
+    ASSERT_EQ(c.h.reeb.FindLoops().size(), 1u);
+    const std::size_t nodes = c.h.reeb.Nodes().size();
+    ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, nullptr).ok());
+    EXPECT_TRUE(c.h.reeb.FindLoops().empty());
+    EXPECT_EQ(c.h.reeb.Nodes().size(), nodes);
+  }
+  // The same with the test off: the loop stays.
+  {
+    TunnelSeenInPart c(kThird, 1, 19);
+    LoopOptions off;
+    off.whole_branches = false;
+    ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, off, &c.h.reeb, nullptr).ok());
+    EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  }
+  // Two thirds of a ring (0.41) is a tube's cross-section: the loop stays.
+  {
+    TunnelSeenInPart c(2 * kThird, 1, 19);
+    ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, nullptr).ok());
+    EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
+  }
+  // A third of a ring over part of the branch only (a hole in the scan), whole
+  // rings at the other levels: a tunnel, and the loop stays.
+  {
+    TunnelSeenInPart c(kThird, 6, 14);
+    ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, nullptr).ok());
+    EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
   }
 }
 

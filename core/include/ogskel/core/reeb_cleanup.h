@@ -62,7 +62,13 @@ absl::Status SplitKisses(const WorkingPoints& points, const NeighborGraph& graph
 //  - in a closed scan, loops whose two branches face each other more than
 //    facing_arcs (each one's mean inward normal, towards the other): two arcs
 //    of one cross-section cut by a hole in the surface, where the hole is so
-//    wide that the segment between them looks out through it.
+//    wide that the segment between them looks out through it;
+//  - in a closed scan, with whole_branches, loops where no level has both
+//    branches at least half a ring (a piece's mean inward normal shorter
+//    than 2 / pi): the sides of an opening in the scan all along the loop,
+//    such as the band two scanner views leave unseen, whose arcs can lie far
+//    apart with the outside between them. A tunnel's branches are whole
+//    cross-sections wherever the scan has not lost part of them.
 // Branches are merged only when the merged piece is one cross-section (a
 // least-squares circle fits it within coherence_residual), so two separate
 // tubes are never fused into one.
@@ -83,6 +89,12 @@ struct LoopOptions {
   // 775 without it: 4 of the elephant's loops gained, none lost
   // (bench/RESULTS.md).
   bool reveal_hidden = true;
+  // Beyond the paper: the whole-branch test (above). On
+  // bench/realmesh_more.py's scans 63 of 77 cases pass against 61 without it
+  // (the dinosaur from two views and the fist from two noisy views lose
+  // their false loops); on realmesh.py's twelve samplings 781 of 924 against
+  // 779, none lost; bench/topology_eval unchanged (bench/RESULTS.md).
+  bool whole_branches = true;
 };
 // `sides`: the run's inward normals and winding number (Skeletonize's,
 // shared with EmbedReebGraph), computed there on first use (only when the
