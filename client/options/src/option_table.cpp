@@ -83,6 +83,8 @@ const std::vector<OptionInfo>& OptionTable() {
        OGSKEL_OPTION_FIELD(loops.facing_arcs), "loop branches facing each other more than this are a hole (1: off)"},
       {"loops.reveal_hidden", "loops_reveal_hidden", OptionType::kBool, OGSKEL_OPTION_FIELD(loops.reveal_hidden),
        "find tunnels that lie inside one slab piece"},
+      {"loops.whole_branches", "loops_whole_branches", OptionType::kBool, OGSKEL_OPTION_FIELD(loops.whole_branches),
+       "in a closed scan, a loop whose branches are at no level both half a ring is an opening"},
       {"bridges.max_gap", "bridges_max_gap", OptionType::kDouble, OGSKEL_OPTION_FIELD(bridges.max_gap),
        "join components this close, in median spacings (0 = off)"},
       {"bridges.max_gap_radii", "bridges_max_gap_radii", OptionType::kDouble,
