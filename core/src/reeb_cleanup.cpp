@@ -415,10 +415,21 @@ absl::Status SimplifyLoops(const WorkingPoints& points, const NeighborGraph& gra
                                : LocalSpacing(graph, r.members(widest.first), r.members(widest.second));
       bool spurious = width < options.min_width * local;
       // A gap between two scraps is no tunnel's: each branch of a tunnel is a
-      // tube, whose pieces are whole cross-sections.
+      // tube, whose pieces are whole cross-sections. Nor is a loop one of
+      // whose branches is scraps all along (a thread of samples where the
+      // scan thins out: the camel's legs under a tenfold density gradient in
+      // bench/realmesh_more.py).
       if (!spurious && widest.first != kNone) {
         spurious = r.members(widest.first).size() < kCrossSectionSamples &&
                    r.members(widest.second).size() < kCrossSectionSamples;
+      }
+      if (!spurious) {
+        auto all_scraps = [&](const std::vector<std::uint32_t>& branch) {
+          return !branch.empty() && std::all_of(branch.begin(), branch.end(), [&](std::uint32_t x) {
+            return r.members(x).size() < kCrossSectionSamples;
+          });
+        };
+        spurious = all_scraps(br.a) || all_scraps(br.b);
       }
       // In a one-sided scan every part of the surface has holes where it faces
       // away, and the winding number cannot tell them from tunnels (both are

@@ -666,7 +666,8 @@ TEST(SimplifyLoops, AGapBetweenScrapsIsNoTunnel) {
   auto rings_of = [](int per_ring) {
     return [per_ring](double x, double angle) {
       const long k = std::lround(angle * 63 / (2 * kPi));
-      return std::abs(x / 0.5 - std::round(x / 0.5)) < 1e-6 && k % (63 / per_ring) == 0;
+      const double ring = (x - 0.2) / 0.5;  // rings at 1.2, 1.7, ...: inside their level
+      return std::abs(ring - std::round(ring)) < 1e-6 && k % (63 / per_ring) == 0;
     };
   };
   TwoTubes scraps(4, rings_of(7));
@@ -704,22 +705,17 @@ TEST(SimplifyLoops, TwoSeparateTubesCloseTogetherAreNotFused) {
   }
 }
 
-// The wide tunnel of TwoTubes(2.5), where tube 1 is seen, between x = x0 and
-// x1, only within an arc of `arc` radians on its far side from tube 0 (the
-// rest of it lies in an opening of the scan). The tubes are one piece at
-// levels 0 and 19 (x < 1 and x >= 19), two at every other level. A third
-// tube far away, a path of its own (tag -1), stands for the rest of a closed
-// scan: with it and jittered samples the scan counts as closed.
-struct TunnelSeenInPart {
+// The wide tunnel of TwoTubes(2.5), with tube 1's samples thinned by
+// `keep1` (AddTube's). The tubes are one piece at levels 0 and 19 (x < 1 and
+// x >= 19), two at every other level. A third tube far away, a path of its
+// own (tag -1), stands for the rest of a closed scan: with it and jittered
+// samples the scan counts as closed.
+struct TunnelWithThinnedTube {
   Hand h;
-  TunnelSeenInPart(double arc, double x0, double x1) {
+  explicit TunnelWithThinnedTube(const std::function<bool(double, double)>& keep1) {
     constexpr double kJitter = 0.8;
     AddTube(h.samples, 0, {0, -2.5, 0}, {1, 0, 0}, 0, 20, nullptr, kJitter);
-    AddTube(h.samples, 1, {0, 2.5, 0}, {1, 0, 0}, 0, 20,
-            [=](double x, double angle) {
-              return x < x0 - 1e-9 || x > x1 - 1e-9 || std::abs(angle - kPi) < arc / 2;
-            },
-            kJitter);
+    AddTube(h.samples, 1, {0, 2.5, 0}, {1, 0, 0}, 0, 20, keep1, kJitter);
     AddTube(h.samples, -1, {0, 30, 0}, {1, 0, 0}, 0, 20, nullptr, kJitter);
     h.Finish();
     BuildTwoTubeReeb(h, 1, [](int level, double, double) { return level == 0 || level == 19; });
@@ -733,6 +729,15 @@ struct TunnelSeenInPart {
       prev = v;
     }
   }
+};
+
+// Tube 1 seen, between x = x0 and x1, only within an arc of `arc` radians on
+// its far side from tube 0 (the rest of it lies in an opening of the scan).
+struct TunnelSeenInPart : TunnelWithThinnedTube {
+  TunnelSeenInPart(double arc, double x0, double x1)
+      : TunnelWithThinnedTube([=](double x, double angle) {
+          return x < x0 - 1e-9 || x > x1 - 1e-9 || std::abs(angle - kPi) < arc / 2;
+        }) {}
 };
 
 TEST(SimplifyLoops, ALoopWhoseBranchIsNowhereHalfARingIsAnOpening) {
@@ -770,6 +775,36 @@ TEST(SimplifyLoops, ALoopWhoseBranchIsNowhereHalfARingIsAnOpening) {
     ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, nullptr).ok());
     EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
   }
+}
+
+TEST(SimplifyLoops, ALoopWithABranchOfScrapsOnlyIsNoTunnel) {
+  // Tube 1 sampled between x = 0.5 and 19.5 as 7 samples on a ring every 0.5 in x
+  // (pieces of 14 samples, fewer than a cross-section's 16): the widest pair
+  // is a whole ring and a scrap, which the scrap test alone lets through,
+  // but no piece of that branch is a cross-section, and the loop goes. With
+  // 9 samples a ring (pieces of 18) it stays.
+  auto rings_of = [](int per_ring) {
+    return [per_ring](double x, double angle) {
+      if (x < 0.5 || x > 19.5) return true;  // whole rings only well inside levels 0 and 19
+      const long k = std::lround(angle * 63 / (2 * kPi));
+      const double ring = (x - 0.2) / 0.5;  // rings at 1.2, 1.7, ...: inside their level
+      return std::abs(ring - std::round(ring)) < 1e-6 && k % (63 / per_ring) == 0;
+    };
+  };
+  {
+    TunnelWithThinnedTube c(rings_of(7));
+    ASSERT_EQ(c.h.reeb.FindLoops().size(), 1u);
+    for (std::uint32_t v : c.h.reeb.Nodes()) {
+      const std::int64_t level = c.h.reeb.level(v);
+      if (level == 0 || level == 19 || c.h.samples.tag[c.h.reeb.members(v)[0]] != 1) continue;
+      ASSERT_EQ(c.h.reeb.members(v).size(), 14u) << "level " << level;
+    }
+    ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, nullptr).ok());
+    EXPECT_TRUE(c.h.reeb.FindLoops().empty());
+  }
+  TunnelWithThinnedTube c(rings_of(9));
+  ASSERT_TRUE(SimplifyLoops(c.h.points, c.h.graph, LoopOptions{}, &c.h.reeb, nullptr).ok());
+  EXPECT_EQ(c.h.reeb.FindLoops().size(), 1u);
 }
 
 // ---- RevealHiddenLoops -----------------------------------------------------------

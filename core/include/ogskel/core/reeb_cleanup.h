@@ -53,7 +53,8 @@ absl::Status SplitKisses(const WorkingPoints& points, const NeighborGraph& graph
 //  - loops around a gap narrower than min_width spacings (sampling gaps, not
 //    tunnels the data can resolve), or whose widest gap lies between two
 //    scraps (pieces of fewer than 16 samples: a claw's tip, a one-sided
-//    view's silhouette), which no cross-section of a tunnel is;
+//    view's silhouette), which no cross-section of a tunnel is, or with a
+//    branch that is scraps all along (a thread where the scan thins out);
 //  - loops whose branches enclose the inside of the shape (a hole in the
 //    surface, a one-sided view): the generalized winding number (Jacobson et
 //    al. 2013) of the sampled surface, with normals pointing to their piece's
